@@ -1,0 +1,131 @@
+//! The trait every generated LCM type implements, and the type registry used by tools.
+
+use crate::codec::{Decoder, Encoder};
+use crate::error::{Error, Result};
+
+/// An LCM message type: generated from a `.lcm` struct by `lcmgen`.
+pub trait Message: Sized {
+    /// The LCM name, `package.name` (e.g. `grasp.pose_t`).
+    const TYPE_NAME: &'static str;
+    /// The fingerprint that starts every encoded message, as `lcm-gen` computes it.
+    const FINGERPRINT: u64;
+    /// The fewest bytes the body of a value takes (without the fingerprint).
+    const MIN_ENCODED_SIZE: usize;
+
+    /// Writes the body (no fingerprint), as a nested member is written.
+    fn encode_body(&self, enc: &mut Encoder) -> Result<()>;
+    /// Reads a body (no fingerprint).
+    fn decode_body(dec: &mut Decoder<'_>) -> Result<Self>;
+
+    /// Encodes a whole message: fingerprint, then body.
+    fn encode(&self) -> Result<Vec<u8>> {
+        let mut enc = Encoder::with_capacity(8 + Self::MIN_ENCODED_SIZE);
+        enc.write_u64(Self::FINGERPRINT);
+        self.encode_body(&mut enc)?;
+        Ok(enc.into_bytes())
+    }
+
+    /// Decodes a whole message, checking the fingerprint and that nothing is left over.
+    fn decode(data: &[u8]) -> Result<Self> {
+        let mut dec = Decoder::new(data);
+        let found = dec.read_u64()?;
+        if found != Self::FINGERPRINT {
+            return Err(Error::WrongFingerprint {
+                type_name: Self::TYPE_NAME,
+                expected: Self::FINGERPRINT,
+                found,
+            });
+        }
+        let msg = Self::decode_body(&mut dec)?;
+        if dec.remaining() != 0 {
+            return Err(Error::TrailingBytes {
+                type_name: Self::TYPE_NAME,
+                extra: dec.remaining(),
+            });
+        }
+        Ok(msg)
+    }
+}
+
+/// The fingerprint at the start of an encoded message, if it has eight bytes.
+pub fn fingerprint_of(data: &[u8]) -> Option<u64> {
+    let head: [u8; 8] = data.get(..8)?.try_into().ok()?;
+    Some(u64::from_be_bytes(head))
+}
+
+/// What tools need to know of a type without knowing it at compile time.
+#[derive(Debug, Clone, Copy)]
+pub struct TypeInfo {
+    /// `package.name`.
+    pub name: &'static str,
+    /// The fingerprint.
+    pub fingerprint: u64,
+    /// Decodes a whole message into JSON (fields under their `.lcm` names).
+    pub decode_json: fn(&[u8]) -> Result<serde_json::Value>,
+    /// Encodes a whole message from JSON.
+    pub encode_json: fn(serde_json::Value) -> Result<Vec<u8>>,
+}
+
+impl TypeInfo {
+    /// The registry entry of `M`.
+    pub const fn of<M>() -> TypeInfo
+    where
+        M: Message + serde::Serialize + serde::de::DeserializeOwned,
+    {
+        TypeInfo {
+            name: M::TYPE_NAME,
+            fingerprint: M::FINGERPRINT,
+            decode_json: decode_json::<M>,
+            encode_json: encode_json::<M>,
+        }
+    }
+}
+
+fn decode_json<M: Message + serde::Serialize>(data: &[u8]) -> Result<serde_json::Value> {
+    let msg = M::decode(data)?;
+    serde_json::to_value(&msg).map_err(|source| Error::Json {
+        type_name: M::TYPE_NAME,
+        source,
+    })
+}
+
+fn encode_json<M: Message + serde::de::DeserializeOwned>(v: serde_json::Value) -> Result<Vec<u8>> {
+    let msg: M = serde_json::from_value(v).map_err(|source| Error::Json {
+        type_name: M::TYPE_NAME,
+        source,
+    })?;
+    msg.encode()
+}
+
+/// A set of types that tools look up by name or by fingerprint.
+#[derive(Debug, Clone, Copy)]
+pub struct Registry {
+    types: &'static [TypeInfo],
+}
+
+impl Registry {
+    /// A registry of the given types.
+    pub const fn new(types: &'static [TypeInfo]) -> Registry {
+        Registry { types }
+    }
+
+    /// Every type.
+    pub fn types(&self) -> &'static [TypeInfo] {
+        self.types
+    }
+
+    /// The type with this fingerprint.
+    pub fn by_fingerprint(&self, fingerprint: u64) -> Option<&'static TypeInfo> {
+        self.types.iter().find(|t| t.fingerprint == fingerprint)
+    }
+
+    /// The type with this name (`package.name`).
+    pub fn by_name(&self, name: &str) -> Option<&'static TypeInfo> {
+        self.types.iter().find(|t| t.name == name)
+    }
+
+    /// The type an encoded message claims to be, by its fingerprint.
+    pub fn identify(&self, data: &[u8]) -> Option<&'static TypeInfo> {
+        fingerprint_of(data).and_then(|f| self.by_fingerprint(f))
+    }
+}

@@ -1,0 +1,514 @@
+//! Emits Rust for a [`TypeSet`]: one module per LCM package, a struct per LCM struct, a
+//! newtype per enum, and a registry of every type.
+//!
+//! The generated code implements `lcm::Message` (encode, decode, fingerprint) and serde's
+//! `Serialize`/`Deserialize` with every field under its `.lcm` name. Scalars map to Rust
+//! primitives (`byte` is `u8`, `boolean` is `bool`), constant-size dimensions of at most 32
+//! to arrays, all others to `Vec`. A struct's name loses its `_t` suffix and becomes
+//! UpperCamelCase (`mocap_scene_t` is `MocapScene`); members and constants keep their names.
+
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+use crate::ast::{Dimension, EnumDef, Member, Primitive, StructDef, TypeDef, TypeRef};
+use crate::{Error, TypeSet};
+
+/// Options of the Rust emitter.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The path under which the generated file is included (`crate` when it is included at
+    /// the root of a crate).
+    pub root: String,
+    /// Whether to emit `ALL_TYPES` and `REGISTRY`, listing every type.
+    pub registry: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            root: "crate".to_string(),
+            registry: true,
+        }
+    }
+}
+
+/// Arrays up to this size become Rust arrays (serde and `Default` stop at 32).
+const MAX_RUST_ARRAY: usize = 32;
+
+const KEYWORDS: &[&str] = &[
+    "as", "break", "const", "continue", "else", "enum", "extern", "false", "fn", "for", "if",
+    "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "static",
+    "struct", "trait", "true", "type", "unsafe", "use", "where", "while", "async", "await", "dyn",
+    "abstract", "become", "box", "do", "final", "macro", "override", "priv", "typeof", "unsized",
+    "virtual", "yield", "try", "gen",
+];
+const NOT_RAW: &[&str] = &["self", "Self", "super", "crate", "_"];
+
+/// The Rust identifier for an LCM member or constant name, and whether serde must rename it.
+fn rust_ident(name: &str) -> (String, bool) {
+    if NOT_RAW.contains(&name) {
+        (format!("{name}_"), true)
+    } else if KEYWORDS.contains(&name) {
+        (format!("r#{name}"), false)
+    } else {
+        (name.to_string(), false)
+    }
+}
+
+/// The Rust type name for an LCM type's short name: `_t` dropped, UpperCamelCase.
+pub fn rust_type_name(short: &str) -> String {
+    let base = short
+        .strip_suffix("_t")
+        .filter(|b| !b.is_empty())
+        .unwrap_or(short);
+    let mut out = String::new();
+    for part in base.split('_').filter(|p| !p.is_empty()) {
+        let mut chars = part.chars();
+        if let Some(c) = chars.next() {
+            out.extend(c.to_uppercase());
+            out.push_str(chars.as_str());
+        }
+    }
+    if out.is_empty() || out.starts_with(|c: char| c.is_ascii_digit()) {
+        out.insert(0, 'T');
+    }
+    if KEYWORDS.contains(&out.as_str()) || NOT_RAW.contains(&out.as_str()) {
+        out.push('_');
+    }
+    out
+}
+
+fn module_path(package: &str) -> Vec<String> {
+    package
+        .split('.')
+        .filter(|p| !p.is_empty())
+        .map(|p| rust_ident(p).0)
+        .collect()
+}
+
+struct Emitter<'a> {
+    set: &'a TypeSet,
+    opts: &'a Options,
+}
+
+fn doc(out: &mut String, indent: &str, comment: &Option<String>) {
+    if let Some(c) = comment {
+        for line in c.lines() {
+            let _ = writeln!(out, "{indent}/// {}", line.replace("```", "'''"));
+        }
+    }
+}
+
+impl<'a> Emitter<'a> {
+    fn type_path(&self, full: &str) -> String {
+        let def = self.set.get(full).expect("checked by TypeSet");
+        let mut p = vec![self.opts.root.clone()];
+        p.extend(module_path(def.package()));
+        p.push(rust_type_name(def.name()));
+        p.join("::")
+    }
+
+    fn elem_type(&self, ty: &TypeRef) -> String {
+        match ty {
+            TypeRef::Primitive(p) => match p {
+                Primitive::Int8 => "i8",
+                Primitive::Int16 => "i16",
+                Primitive::Int32 => "i32",
+                Primitive::Int64 => "i64",
+                Primitive::Byte => "u8",
+                Primitive::Float => "f32",
+                Primitive::Double => "f64",
+                Primitive::String => "::std::string::String",
+                Primitive::Boolean => "bool",
+            }
+            .to_string(),
+            TypeRef::Named(n) => self.type_path(n),
+        }
+    }
+
+    fn member_type(&self, ty: &TypeRef, dims: &[Dimension]) -> String {
+        match dims.split_first() {
+            None => self.elem_type(ty),
+            Some((Dimension::Const(n), rest)) if *n <= MAX_RUST_ARRAY => {
+                format!("[{}; {n}]", self.member_type(ty, rest))
+            }
+            Some((_, rest)) => format!("::std::vec::Vec<{}>", self.member_type(ty, rest)),
+        }
+    }
+
+    /// Minimum encoded size of a value of `ty` with the given remaining dimensions.
+    fn min_size(&self, ty: &TypeRef, dims: &[Dimension]) -> usize {
+        let mut n = self.set.type_min_size(ty);
+        for d in dims {
+            match d {
+                Dimension::Const(k) => n = n.saturating_mul(*k),
+                Dimension::Var(_) => return 0,
+            }
+        }
+        n
+    }
+
+    fn default_expr(&self, ty: &TypeRef, dims: &[Dimension]) -> String {
+        match dims.split_first() {
+            None => "::core::default::Default::default()".to_string(),
+            Some((Dimension::Const(n), rest)) if *n <= MAX_RUST_ARRAY => format!(
+                "::core::array::from_fn(|_| {})",
+                self.default_expr(ty, rest)
+            ),
+            Some((Dimension::Const(n), rest)) => format!(
+                "(0..{n}).map(|_| {}).collect()",
+                self.default_expr(ty, rest)
+            ),
+            Some((Dimension::Var(_), _)) => "::std::vec::Vec::new()".to_string(),
+        }
+    }
+
+    fn encode_value(
+        &self,
+        out: &mut String,
+        m: &Member,
+        dims: &[Dimension],
+        var: &str,
+        depth: usize,
+    ) {
+        let ind = "        ".to_string() + &"    ".repeat(depth);
+        let field = &m.name;
+        match dims.split_first() {
+            None => {
+                let line = match &m.ty {
+                    TypeRef::Primitive(p) => match p {
+                        Primitive::Int8 => format!("enc.write_i8(*{var});"),
+                        Primitive::Int16 => format!("enc.write_i16(*{var});"),
+                        Primitive::Int32 => format!("enc.write_i32(*{var});"),
+                        Primitive::Int64 => format!("enc.write_i64(*{var});"),
+                        Primitive::Byte => format!("enc.write_u8(*{var});"),
+                        Primitive::Float => format!("enc.write_f32(*{var});"),
+                        Primitive::Double => format!("enc.write_f64(*{var});"),
+                        Primitive::Boolean => format!("enc.write_bool(*{var});"),
+                        Primitive::String => format!("enc.write_string({var}, {field:?})?;"),
+                    },
+                    TypeRef::Named(_) => format!("::lcm::Message::encode_body({var}, enc)?;"),
+                };
+                let _ = writeln!(out, "{ind}{line}");
+            }
+            Some((d, rest)) => {
+                match d {
+                    Dimension::Var(size) => {
+                        let size = rust_ident(size).0;
+                        let _ = writeln!(
+                            out,
+                            "{ind}::lcm::codec::check_len({field:?}, self.{size} as i64, {var}.len())?;"
+                        );
+                    }
+                    Dimension::Const(n) if *n > MAX_RUST_ARRAY => {
+                        let _ = writeln!(
+                            out,
+                            "{ind}::lcm::codec::check_len({field:?}, {n}, {var}.len())?;"
+                        );
+                    }
+                    Dimension::Const(_) => {}
+                }
+                let inner = format!("v{depth}");
+                let _ = writeln!(out, "{ind}for {inner} in {var}.iter() {{");
+                self.encode_value(out, m, rest, &inner, depth + 1);
+                let _ = writeln!(out, "{ind}}}");
+            }
+        }
+    }
+
+    fn decode_value(&self, m: &Member, dims: &[Dimension]) -> String {
+        let field = &m.name;
+        match dims.split_first() {
+            None => match &m.ty {
+                TypeRef::Primitive(p) => match p {
+                    Primitive::Int8 => "dec.read_i8()?".into(),
+                    Primitive::Int16 => "dec.read_i16()?".into(),
+                    Primitive::Int32 => "dec.read_i32()?".into(),
+                    Primitive::Int64 => "dec.read_i64()?".into(),
+                    Primitive::Byte => "dec.read_u8()?".into(),
+                    Primitive::Float => "dec.read_f32()?".into(),
+                    Primitive::Double => "dec.read_f64()?".into(),
+                    Primitive::Boolean => "dec.read_bool()?".into(),
+                    Primitive::String => format!("dec.read_string({field:?})?"),
+                },
+                TypeRef::Named(n) => {
+                    format!(
+                        "<{} as ::lcm::Message>::decode_body(dec)?",
+                        self.type_path(n)
+                    )
+                }
+            },
+            Some((d, rest)) => {
+                let min = self.min_size(&m.ty, rest);
+                let size = match d {
+                    Dimension::Var(s) => format!("f_{s} as i64"),
+                    Dimension::Const(n) => format!("{n}"),
+                };
+                let inner = self.decode_value(m, rest);
+                let wrap = match d {
+                    Dimension::Const(n) if *n <= MAX_RUST_ARRAY => {
+                        format!("::lcm::codec::into_array::<_, {n}>(a)")
+                    }
+                    _ => "a".to_string(),
+                };
+                format!(
+                    "{{ let n = dec.array_len({field:?}, {size}, {min})?; let mut a = dec.vec_for(n, {min}); for _ in 0..n {{ a.push({inner}); }} {wrap} }}"
+                )
+            }
+        }
+    }
+
+    fn emit_struct(&self, out: &mut String, s: &StructDef, full: &str) -> Result<(), Error> {
+        let name = rust_type_name(&s.name);
+        let fp = self.set.fingerprint(self.set.get(full).expect("present"));
+        let min = self
+            .set
+            .min_encoded_size(self.set.get(full).expect("present"));
+        if s.comment.is_some() {
+            doc(out, "", &s.comment);
+            out.push_str("///\n");
+        }
+        let _ = writeln!(
+            out,
+            "/// LCM type `{full}` (fingerprint `{fp:#018x}`), from `{}`.",
+            s.file.rsplit('/').next().unwrap_or(&s.file)
+        );
+        out.push_str(
+            "#[derive(Debug, Clone, PartialEq, ::serde::Serialize, ::serde::Deserialize)]\n",
+        );
+        out.push_str("#[serde(default, deny_unknown_fields)]\n");
+        let _ = writeln!(out, "pub struct {name} {{");
+        for m in &s.members {
+            doc(out, "    ", &m.comment);
+            let (ident, rename) = rust_ident(&m.name);
+            if rename {
+                let _ = writeln!(out, "    #[serde(rename = {:?})]", m.name);
+            }
+            let _ = writeln!(
+                out,
+                "    pub {ident}: {},",
+                self.member_type(&m.ty, &m.dims)
+            );
+        }
+        out.push_str("}\n\n");
+
+        if !s.constants.is_empty() {
+            let _ = writeln!(out, "impl {name} {{");
+            for c in &s.constants {
+                doc(out, "    ", &c.comment);
+                let (ident, _) = rust_ident(&c.name);
+                let (ty, value) = match c.ty {
+                    Primitive::Float | Primitive::Double => {
+                        let v: f64 = c.value.parse().map_err(|_| {
+                            Error::Semantic(format!("{full}.{}: bad value {}", c.name, c.value))
+                        })?;
+                        let ty = if c.ty == Primitive::Float {
+                            "f32"
+                        } else {
+                            "f64"
+                        };
+                        (ty.to_string(), format!("{v:?}"))
+                    }
+                    p => {
+                        let v = crate::parse::parse_int(&c.value).ok_or_else(|| {
+                            Error::Semantic(format!("{full}.{}: bad value {}", c.name, c.value))
+                        })?;
+                        (self.elem_type(&TypeRef::Primitive(p)), v.to_string())
+                    }
+                };
+                let _ = writeln!(
+                    out,
+                    "    /// `{} = {}` in the `.lcm` file.",
+                    c.name, c.value
+                );
+                let _ = writeln!(out, "    pub const {ident}: {ty} = {value};");
+            }
+            out.push_str("}\n\n");
+        }
+
+        let _ = writeln!(out, "impl ::core::default::Default for {name} {{");
+        out.push_str("    fn default() -> Self {\n        Self {\n");
+        for m in &s.members {
+            let (ident, _) = rust_ident(&m.name);
+            let _ = writeln!(
+                out,
+                "            {ident}: {},",
+                self.default_expr(&m.ty, &m.dims)
+            );
+        }
+        out.push_str("        }\n    }\n}\n\n");
+
+        let _ = writeln!(out, "impl ::lcm::Message for {name} {{");
+        let _ = writeln!(out, "    const TYPE_NAME: &'static str = {full:?};");
+        let _ = writeln!(out, "    const FINGERPRINT: u64 = {fp:#018x};");
+        let _ = writeln!(out, "    const MIN_ENCODED_SIZE: usize = {min};");
+        let enc_name = if s.members.is_empty() { "_enc" } else { "enc" };
+        let _ = writeln!(out, "    fn encode_body(&self, {enc_name}: &mut ::lcm::codec::Encoder) -> ::lcm::Result<()> {{");
+        for m in &s.members {
+            let (ident, _) = rust_ident(&m.name);
+            let _ = writeln!(out, "        {{\n        let v = &self.{ident};");
+            self.encode_value(out, m, &m.dims, "v", 0);
+            out.push_str("        }\n");
+        }
+        out.push_str("        Ok(())\n    }\n");
+        let dec_name = if s.members.is_empty() { "_dec" } else { "dec" };
+        let _ = writeln!(out, "    fn decode_body({dec_name}: &mut ::lcm::codec::Decoder<'_>) -> ::lcm::Result<Self> {{");
+        for m in &s.members {
+            let _ = writeln!(
+                out,
+                "        let f_{} = {};",
+                m.name,
+                self.decode_value(m, &m.dims)
+            );
+        }
+        out.push_str("        Ok(Self {\n");
+        for m in &s.members {
+            let (ident, _) = rust_ident(&m.name);
+            let _ = writeln!(out, "            {ident}: f_{},", m.name);
+        }
+        out.push_str("        })\n    }\n}\n\n");
+        Ok(())
+    }
+
+    fn emit_enum(&self, out: &mut String, e: &EnumDef, full: &str) {
+        let name = rust_type_name(&e.name);
+        let fp = self.set.fingerprint(self.set.get(full).expect("present"));
+        if e.comment.is_some() {
+            doc(out, "", &e.comment);
+            out.push_str("///\n");
+        }
+        let _ = writeln!(
+            out,
+            "/// LCM enum `{full}` (fingerprint `{fp:#018x}`): an `int32_t` on the wire."
+        );
+        out.push_str("#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, ::serde::Serialize, ::serde::Deserialize)]\n");
+        out.push_str("#[serde(try_from = \"i32\", into = \"i32\")]\n");
+        let _ = writeln!(out, "pub struct {name}(i32);\n");
+        let _ = writeln!(out, "impl {name} {{");
+        for (v, value) in &e.values {
+            let (ident, _) = rust_ident(v);
+            let _ = writeln!(
+                out,
+                "    /// `{v} = {value}`.\n    pub const {ident}: {name} = {name}({value});"
+            );
+        }
+        let values: Vec<String> = e.values.iter().map(|(_, v)| v.to_string()).collect();
+        let _ = writeln!(
+            out,
+            "    /// The value as an integer.\n    pub fn value(self) -> i32 {{ self.0 }}"
+        );
+        let _ = writeln!(
+            out,
+            "    /// The enum value for `v`, if the enum defines it.\n    pub fn from_value(v: i32) -> ::core::option::Option<{name}> {{ match v {{ {} => Some({name}(v)), _ => None }} }}",
+            values.join(" | ")
+        );
+        out.push_str("}\n\n");
+        let first = e.values.first().map(|(_, v)| *v).unwrap_or(0);
+        let _ = writeln!(out, "impl ::core::default::Default for {name} {{ fn default() -> Self {{ {name}({first}) }} }}\n");
+        let _ = writeln!(out, "impl ::core::convert::From<{name}> for i32 {{ fn from(v: {name}) -> i32 {{ v.0 }} }}\n");
+        let _ = writeln!(
+            out,
+            "impl ::core::convert::TryFrom<i32> for {name} {{\n    type Error = ::std::string::String;\n    fn try_from(v: i32) -> ::core::result::Result<Self, Self::Error> {{\n        {name}::from_value(v).ok_or_else(|| ::std::format!(\"{full}: unknown enum value {{v}}\"))\n    }}\n}}\n"
+        );
+        let _ = writeln!(out, "impl ::lcm::Message for {name} {{");
+        let _ = writeln!(out, "    const TYPE_NAME: &'static str = {full:?};");
+        let _ = writeln!(out, "    const FINGERPRINT: u64 = {fp:#018x};");
+        out.push_str("    const MIN_ENCODED_SIZE: usize = 4;\n");
+        out.push_str("    fn encode_body(&self, enc: &mut ::lcm::codec::Encoder) -> ::lcm::Result<()> { enc.write_i32(self.0); Ok(()) }\n");
+        let _ = writeln!(
+            out,
+            "    fn decode_body(dec: &mut ::lcm::codec::Decoder<'_>) -> ::lcm::Result<Self> {{\n        let v = dec.read_i32()?;\n        {name}::from_value(v).ok_or(::lcm::Error::UnknownEnumValue {{ type_name: {full:?}, value: v }})\n    }}\n}}\n"
+        );
+    }
+}
+
+/// Generates the Rust source for every type of `set`.
+pub fn generate(set: &TypeSet, opts: &Options) -> Result<String, Error> {
+    let em = Emitter { set, opts };
+    // Group by package, checking that Rust names do not collide.
+    let mut packages: BTreeMap<String, Vec<&TypeDef>> = BTreeMap::new();
+    for def in set.types() {
+        packages
+            .entry(def.package().to_string())
+            .or_default()
+            .push(def);
+    }
+    let mut bodies: BTreeMap<Vec<String>, String> = BTreeMap::new();
+    for (package, defs) in &packages {
+        let mut seen: BTreeMap<String, String> = BTreeMap::new();
+        let mut body = String::new();
+        for def in defs {
+            let rname = rust_type_name(def.name());
+            if let Some(prev) = seen.insert(rname.clone(), def.full_name()) {
+                return Err(Error::Semantic(format!(
+                    "types {prev} and {} would both be named {rname} in Rust",
+                    def.full_name()
+                )));
+            }
+            match def {
+                TypeDef::Struct(s) => em.emit_struct(&mut body, s, &def.full_name())?,
+                TypeDef::Enum(e) => em.emit_enum(&mut body, e, &def.full_name()),
+            }
+        }
+        bodies.insert(module_path(package), body);
+    }
+
+    let mut out = String::new();
+    out.push_str("// Generated by lcmgen from .lcm files. Do not edit.\n\n");
+    // Emit nested modules: a package `a.b` lives in `mod a { mod b { … } }`.
+    emit_modules(&mut out, &bodies, &[], 0);
+    if opts.registry {
+        out.push_str("/// Every LCM type generated here, for tools that look types up by name or fingerprint.\n");
+        out.push_str("pub static ALL_TYPES: &[::lcm::TypeInfo] = &[\n");
+        for def in set.types() {
+            let _ = writeln!(
+                out,
+                "    ::lcm::TypeInfo::of::<{}>(),",
+                em.type_path(&def.full_name())
+            );
+        }
+        out.push_str("];\n\n");
+        out.push_str("/// A registry of [`ALL_TYPES`].\npub static REGISTRY: ::lcm::Registry = ::lcm::Registry::new(ALL_TYPES);\n");
+    }
+    Ok(out)
+}
+
+fn emit_modules(
+    out: &mut String,
+    bodies: &BTreeMap<Vec<String>, String>,
+    prefix: &[String],
+    depth: usize,
+) {
+    if let Some(body) = bodies.get(prefix) {
+        if prefix.is_empty() {
+            out.push_str(body);
+        } else {
+            for line in body.lines() {
+                if line.is_empty() {
+                    out.push('\n');
+                } else {
+                    let _ = writeln!(out, "{}{line}", "    ".repeat(depth));
+                }
+            }
+        }
+    }
+    let mut children: Vec<&String> = bodies
+        .keys()
+        .filter(|k| k.len() > prefix.len() && k.starts_with(prefix))
+        .map(|k| &k[prefix.len()])
+        .collect();
+    children.dedup();
+    for child in children {
+        let ind = "    ".repeat(depth);
+        let mut path = prefix.to_vec();
+        path.push(child.clone());
+        let _ = writeln!(out, "{ind}/// LCM package `{}`.", path.join("."));
+        let _ = writeln!(
+            out,
+            "{ind}#[allow(non_snake_case, non_camel_case_types, clippy::all)]"
+        );
+        let _ = writeln!(out, "{ind}pub mod {child} {{");
+        emit_modules(out, bodies, &path, depth + 1);
+        let _ = writeln!(out, "{ind}}}\n");
+    }
+}
