@@ -41,16 +41,11 @@ pub fn struct_base_hash(s: &StructDef) -> u64 {
     v as u64
 }
 
-/// The hash of an enum: its short name, then each value's name and value. Enums are not
-/// rotated and take no nested types; this value is also their fingerprint.
+/// The hash of an enum: only its short name, so that values can be added over time (as
+/// `lcm-gen` defines it). Enums are not rotated and take no nested types; this value is also
+/// their fingerprint.
 pub fn enum_hash(e: &EnumDef) -> u64 {
-    let mut v: i64 = 0x87654321;
-    v = hash_string(v, &e.name);
-    for (name, value) in &e.values {
-        v = hash_string(v, name);
-        v = hash_update(v, *value as i8);
-    }
-    v as u64
+    hash_string(0x87654321, &e.name) as u64
 }
 
 /// Rotates a 64-bit hash left by one, the last step of a struct's fingerprint.

@@ -84,7 +84,10 @@ impl<'a> Lexer<'a> {
                     text.push(c);
                     self.bump();
                 }
-                comment.push(text.trim_start_matches('/').trim().to_string());
+                // A comment after code on the same line belongs to that code, not to what follows.
+                if out.last().is_none_or(|t: &Token| t.line != line) {
+                    comment.push(text.trim_start_matches('/').trim().to_string());
+                }
                 continue;
             }
             if c == '/' && self.peek(1) == Some('*') {

@@ -1,1 +1,239 @@
-fn main() {}
+//! `lcmtool`: the stack's LCM traffic at a terminal.
+//!
+//! ```text
+//! lcmtool types                          every type with its fingerprint
+//! lcmtool echo [CHANNEL_REGEX]           decoded messages as JSON lines
+//! lcmtool pub CHANNEL TYPE JSON          encode JSON and publish it
+//! lcmtool log2json FILE                  an lcm-logger log as JSON lines
+//! lcmtool json2log JSONL FILE            JSON lines back into a log
+//! ```
+//!
+//! A message of a type this build does not know is printed with its fingerprint and its bytes
+//! in hex, never dropped; `json2log` writes such lines back byte for byte.
+
+mod jsonl;
+
+use std::io::{BufRead, Write};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use clap::{Parser, Subcommand};
+
+use jsonl::{event_to_json, json_to_event, ToolError};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "lcmtool",
+    version,
+    about = "List, watch, publish and convert the stack's LCM messages"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Every message type with its fingerprint (hex).
+    Types {
+        /// One JSON object per line instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print decoded messages as JSON lines: {"channel", "utime", "type", "msg"}.
+    Echo {
+        /// LCM channel regular expression (anchored at both ends).
+        #[arg(default_value = ".*")]
+        channel_regex: String,
+        /// LCM URL (default: $LCM_DEFAULT_URL, then LCM's default).
+        #[arg(long)]
+        lcm_url: Option<String>,
+        /// Exit after this many messages.
+        #[arg(long)]
+        count: Option<u64>,
+        /// Exit after this many seconds.
+        #[arg(long)]
+        timeout: Option<f64>,
+    },
+    /// Encode a JSON message and publish it.
+    Pub {
+        /// The channel to publish on.
+        channel: String,
+        /// The message type, e.g. grasp.task_request_t (or just task_request_t).
+        #[arg(name = "TYPE")]
+        type_name: String,
+        /// The message as JSON; `-` reads it from standard input, `@FILE` from a file.
+        json: String,
+        /// LCM URL (default: $LCM_DEFAULT_URL, then LCM's default).
+        #[arg(long)]
+        lcm_url: Option<String>,
+    },
+    /// Print an LCM log file as JSON lines: {"event", "channel", "utime", "type", "msg"}.
+    Log2json {
+        /// The log file (as written by lcm-logger).
+        file: PathBuf,
+        /// Only events on channels matching this regular expression (anchored).
+        #[arg(long)]
+        channel: Option<String>,
+    },
+    /// Write JSON lines (as log2json prints them) into an LCM log file.
+    Json2log {
+        /// The JSON lines file; `-` for standard input.
+        jsonl: PathBuf,
+        /// The log file to write.
+        file: PathBuf,
+    },
+}
+
+fn main() {
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .init();
+    let cli = Cli::parse();
+    if let Err(e) = run(cli) {
+        eprintln!("lcmtool: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn stdout_line(v: &serde_json::Value) -> Result<(), ToolError> {
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{v}").and_then(|_| out.flush()) {
+        Ok(()) => Ok(()),
+        // A closed pipe (`| head`) ends the output quietly.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => Err(ToolError::Io("standard output".into(), e)),
+    }
+}
+
+fn run(cli: Cli) -> Result<(), ToolError> {
+    let registry = &lcmtypes::REGISTRY;
+    match cli.command {
+        Command::Types { json } => {
+            for t in registry.types() {
+                if json {
+                    stdout_line(&serde_json::json!({
+                        "type": t.name,
+                        "fingerprint": format!("{:#018x}", t.fingerprint),
+                    }))?;
+                } else {
+                    println!("{:<28} {:#018x}", t.name, t.fingerprint);
+                }
+            }
+            Ok(())
+        }
+        Command::Echo {
+            channel_regex,
+            lcm_url,
+            count,
+            timeout,
+        } => {
+            let lcm = lcm::Lcm::new(lcm_url.as_deref())?;
+            let sub = lcm.subscribe_raw(&channel_regex)?;
+            let handler = lcm.spawn_handler(Duration::from_millis(50));
+            let deadline = timeout.map(|t| Instant::now() + Duration::from_secs_f64(t.max(0.0)));
+            let mut seen = 0u64;
+            while count.is_none_or(|c| seen < c) {
+                let wait = match deadline {
+                    Some(d) => match d.checked_duration_since(Instant::now()) {
+                        Some(w) => w,
+                        None => break,
+                    },
+                    None => Duration::from_millis(200),
+                };
+                match sub
+                    .receiver()
+                    .recv_timeout(wait.min(Duration::from_millis(200)))
+                {
+                    Ok(m) => {
+                        stdout_line(&event_to_json(
+                            registry,
+                            None,
+                            &m.channel,
+                            m.recv_utime,
+                            &m.data,
+                        ))?;
+                        seen += 1;
+                    }
+                    Err(crossbeam_timeout) if crossbeam_timeout.is_timeout() => {
+                        if handler.is_finished() {
+                            break;
+                        }
+                    }
+                    Err(_) => break,
+                }
+            }
+            handler.stop()?;
+            Ok(())
+        }
+        Command::Pub {
+            channel,
+            type_name,
+            json,
+            lcm_url,
+        } => {
+            let info = jsonl::find_type(registry, &type_name)?;
+            let text = match json.as_str() {
+                "-" => std::io::read_to_string(std::io::stdin())
+                    .map_err(|e| ToolError::Io("standard input".into(), e))?,
+                s if s.starts_with('@') => std::fs::read_to_string(&s[1..])
+                    .map_err(|e| ToolError::Io(s[1..].to_string(), e))?,
+                s => s.to_string(),
+            };
+            let value: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| ToolError::Json(format!("the message for {}", info.name), e))?;
+            let data = (info.encode_json)(value)?;
+            let lcm = lcm::Lcm::new(lcm_url.as_deref())?;
+            lcm.publish_raw(&channel, &data)?;
+            Ok(())
+        }
+        Command::Log2json { file, channel } => {
+            let filter = channel
+                .map(|c| regex::Regex::new(&format!("^(?:{c})$")))
+                .transpose()
+                .map_err(|e| ToolError::Usage(format!("bad --channel regex: {e}")))?;
+            for event in lcm::log::LogReader::open(&file)? {
+                let event = event?;
+                if filter.as_ref().is_some_and(|f| !f.is_match(&event.channel)) {
+                    continue;
+                }
+                stdout_line(&event_to_json(
+                    registry,
+                    Some(event.event_number),
+                    &event.channel,
+                    event.utime,
+                    &event.data,
+                ))?;
+            }
+            Ok(())
+        }
+        Command::Json2log { jsonl, file } => {
+            let input: Box<dyn BufRead> = if jsonl.as_os_str() == "-" {
+                Box::new(std::io::BufReader::new(std::io::stdin()))
+            } else {
+                let f = std::fs::File::open(&jsonl)
+                    .map_err(|e| ToolError::Io(jsonl.display().to_string(), e))?;
+                Box::new(std::io::BufReader::new(f))
+            };
+            let mut writer = lcm::log::LogWriter::create(&file)?;
+            for (i, line) in input.lines().enumerate() {
+                let line = line.map_err(|e| ToolError::Io(jsonl.display().to_string(), e))?;
+                if line.trim().is_empty() {
+                    continue;
+                }
+                let where_ = format!("{} line {}", jsonl.display(), i + 1);
+                let value: serde_json::Value =
+                    serde_json::from_str(&line).map_err(|e| ToolError::Json(where_.clone(), e))?;
+                let (channel, utime, data) = json_to_event(registry, value)
+                    .map_err(|e| ToolError::Line(where_, Box::new(e)))?;
+                writer.write(utime, &channel, &data)?;
+            }
+            writer.finish()?;
+            Ok(())
+        }
+    }
+}

@@ -118,3 +118,81 @@ pub fn workspace_bin(name: &str) -> PathBuf {
         .expect("test binary lives in target/<profile>/deps");
     profile_dir.join(name)
 }
+
+/// The test-only LCM types of `tests/lcm/*.lcm`: every construct of the language.
+#[allow(missing_docs)]
+pub mod testtypes {
+    include!(concat!(env!("OUT_DIR"), "/testtypes.rs"));
+}
+
+pub mod samples;
+
+/// The `.lcm` files of the contract (`lcmtypes/lcm`) and of the test types (`tests/lcm`).
+pub fn all_lcm_files() -> Vec<PathBuf> {
+    let root = workspace_root();
+    let mut files =
+        lcmgen::TypeSet::lcm_files_in(&root.join("lcmtypes/lcm")).expect("lcmtypes/lcm");
+    files.extend(lcmgen::TypeSet::lcm_files_in(&root.join("tests/lcm")).expect("tests/lcm"));
+    files
+}
+
+/// Every generated type, of the contract and of the tests.
+pub fn all_type_infos() -> Vec<&'static lcm::TypeInfo> {
+    lcmtypes::ALL_TYPES
+        .iter()
+        .chain(testtypes::ALL_TYPES.iter())
+        .collect()
+}
+
+/// Debian's `lcm-gen` (LCM 1.3.1), the reference for fingerprints and the Python peer.
+pub const DEBIAN_LCM_GEN: &str = "/usr/bin/lcm-gen";
+
+/// Runs `lcm_gen -p` on every `.lcm` file into `dir`, failing with what to install.
+pub fn lcm_gen_python(lcm_gen: &str, dir: &Path) -> Result<(), String> {
+    let out = Command::new(lcm_gen)
+        .arg("-p")
+        .arg("--ppath")
+        .arg(dir)
+        .args(all_lcm_files())
+        .output()
+        .map_err(|e| {
+            format!("{lcm_gen}: {e} (install Debian's liblcm-bin, or `pip install lcm`)")
+        })?;
+    if !out.status.success() {
+        return Err(format!(
+            "{lcm_gen} failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(())
+}
+
+/// PyPI's `lcm-gen` (LCM 1.5, from `pip install lcm`), which writes the Python classes that
+/// match PyPI's `lcm` binding. (Debian's 1.3.1 writes Python 2 `map()` calls for boolean
+/// arrays, which fail on Python 3, so the Python peer uses these.)
+pub fn pypi_lcm_gen() -> Result<String, String> {
+    let out = Command::new(python())
+        .args([
+            "-c",
+            "import shutil,sys,os; print(shutil.which('lcm-gen', path=os.path.join(sys.prefix, 'bin')) or '')",
+        ])
+        .output()
+        .map_err(|e| format!("python3: {e}"))?;
+    let path = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    if path.is_empty() {
+        return Err(
+            "PyPI's lcm-gen not found: `pip install lcm` (scripts/install-deps does)".into(),
+        );
+    }
+    Ok(path)
+}
+
+/// The Python interpreter of the tests (`python3`, or `$PYTHON`).
+pub fn python() -> String {
+    std::env::var("PYTHON").unwrap_or_else(|_| "python3".into())
+}
+
+/// The path of a peer script in `tests/peers/`.
+pub fn peer_script(name: &str) -> PathBuf {
+    workspace_root().join("tests/peers").join(name)
+}

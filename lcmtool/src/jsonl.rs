@@ -1,0 +1,170 @@
+//! The JSON-lines form of LCM messages shared by `echo`, `log2json` and `json2log`.
+
+use lcm::{Registry, TypeInfo};
+use serde_json::{json, Map, Value};
+
+/// The one error type of `lcmtool`.
+#[derive(Debug, thiserror::Error)]
+pub enum ToolError {
+    /// From the LCM layer (transport, codec, log files).
+    #[error(transparent)]
+    Lcm(#[from] lcm::Error),
+    /// Text that is not JSON.
+    #[error("{0}: invalid JSON: {1}")]
+    Json(String, serde_json::Error),
+    /// A file that cannot be read or written.
+    #[error("{0}: {1}")]
+    Io(String, std::io::Error),
+    /// A type name that is not ours.
+    #[error("unknown type {0:?} (see `lcmtool types`)")]
+    UnknownType(String),
+    /// A JSON line that does not describe an event.
+    #[error("{0}")]
+    Event(String),
+    /// An error at a line of an input file.
+    #[error("{0}: {1}")]
+    Line(String, Box<ToolError>),
+    /// Bad arguments.
+    #[error("{0}")]
+    Usage(String),
+}
+
+/// The type named `name`: its full LCM name (`grasp.pose_t`) or, when unambiguous, its
+/// short name (`pose_t`).
+pub fn find_type(registry: &Registry, name: &str) -> Result<&'static TypeInfo, ToolError> {
+    if let Some(t) = registry.by_name(name) {
+        return Ok(t);
+    }
+    let mut short = registry
+        .types()
+        .iter()
+        .filter(|t| t.name.rsplit('.').next() == Some(name));
+    match (short.next(), short.next()) {
+        (Some(t), None) => Ok(t),
+        _ => Err(ToolError::UnknownType(name.to_string())),
+    }
+}
+
+fn hex(data: &[u8]) -> String {
+    data.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn unhex(s: &str) -> Option<Vec<u8>> {
+    if s.len() % 2 != 0 {
+        return None;
+    }
+    (0..s.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(s.get(i..i + 2)?, 16).ok())
+        .collect()
+}
+
+/// One message as a JSON object: `event` (logs only), `channel`, `utime`, `type` and `msg`;
+/// a message that is not of a known type, or does not decode, carries `type` (null when
+/// unknown), `fingerprint`, `error` and its bytes as `data_hex` instead of `msg`.
+pub fn event_to_json(
+    registry: &Registry,
+    event: Option<i64>,
+    channel: &str,
+    utime: i64,
+    data: &[u8],
+) -> Value {
+    let mut o = Map::new();
+    if let Some(n) = event {
+        o.insert("event".into(), json!(n));
+    }
+    o.insert("channel".into(), json!(channel));
+    o.insert("utime".into(), json!(utime));
+    let fingerprint = lcm::fingerprint_of(data);
+    match registry.identify(data) {
+        Some(t) => match (t.decode_json)(data) {
+            Ok(msg) => {
+                o.insert("type".into(), json!(t.name));
+                o.insert("msg".into(), msg);
+            }
+            Err(e) => {
+                o.insert("type".into(), json!(t.name));
+                o.insert("error".into(), json!(e.to_string()));
+            }
+        },
+        None => {
+            o.insert("type".into(), Value::Null);
+            o.insert("error".into(), json!("unknown type"));
+        }
+    }
+    if !o.contains_key("msg") {
+        o.insert(
+            "fingerprint".into(),
+            fingerprint.map_or(Value::Null, |f| json!(format!("{f:#018x}"))),
+        );
+        o.insert("size".into(), json!(data.len()));
+        o.insert("data_hex".into(), json!(hex(data)));
+    }
+    Value::Object(o)
+}
+
+/// The reverse of [`event_to_json`]: channel, utime and encoded bytes.
+pub fn json_to_event(registry: &Registry, v: Value) -> Result<(String, i64, Vec<u8>), ToolError> {
+    let Value::Object(mut o) = v else {
+        return Err(ToolError::Event("expected a JSON object".into()));
+    };
+    let channel = match o.remove("channel") {
+        Some(Value::String(c)) => c,
+        _ => return Err(ToolError::Event("missing \"channel\" (a string)".into())),
+    };
+    let utime = o
+        .get("utime")
+        .and_then(Value::as_i64)
+        .ok_or_else(|| ToolError::Event("missing \"utime\" (an integer)".into()))?;
+    if let Some(msg) = o.remove("msg") {
+        let name = o
+            .get("type")
+            .and_then(Value::as_str)
+            .ok_or_else(|| ToolError::Event("\"msg\" needs a \"type\"".into()))?;
+        let t = find_type(registry, name)?;
+        return Ok((channel, utime, (t.encode_json)(msg)?));
+    }
+    if let Some(h) = o.get("data_hex").and_then(Value::as_str) {
+        let data = unhex(h).ok_or_else(|| ToolError::Event("\"data_hex\" is not hex".into()))?;
+        return Ok((channel, utime, data));
+    }
+    Err(ToolError::Event(
+        "needs \"msg\" with \"type\", or \"data_hex\"".into(),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lcm::Message;
+
+    #[test]
+    fn known_unknown_and_bad_messages_round_trip() {
+        let reg = &lcmtypes::REGISTRY;
+        let pose = lcmtypes::grasp::Pose {
+            position: [1.0, 2.0, 3.0],
+            orientation: [1.0, 0.0, 0.0, 0.0],
+        };
+        let good = pose.encode().unwrap();
+        let mut unknown = good.clone();
+        unknown[0] ^= 0xff;
+        let truncated = good[..20].to_vec();
+        for data in [good, unknown, truncated] {
+            let v = event_to_json(reg, Some(3), "CH", 42, &data);
+            let (c, u, back) = json_to_event(reg, v.clone()).unwrap();
+            assert_eq!((c.as_str(), u, &back), ("CH", 42, &data), "{v}");
+        }
+        let v = event_to_json(reg, None, "CH", 1, &[1, 2, 3]);
+        assert_eq!(v["type"], Value::Null);
+        assert_eq!(v["fingerprint"], Value::Null);
+        assert_eq!(v["data_hex"], "010203");
+    }
+
+    #[test]
+    fn types_by_full_or_short_name() {
+        let reg = &lcmtypes::REGISTRY;
+        assert_eq!(find_type(reg, "grasp.plan_t").unwrap().name, "grasp.plan_t");
+        assert_eq!(find_type(reg, "plan_t").unwrap().name, "grasp.plan_t");
+        assert!(find_type(reg, "nope_t").is_err());
+    }
+}
