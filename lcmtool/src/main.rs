@@ -135,6 +135,15 @@ fn run(cli: Cli) -> Result<(), ToolError> {
             let lcm = lcm::Lcm::new(lcm_url.as_deref())?;
             let sub = lcm.subscribe_raw(&channel_regex)?;
             let handler = lcm.spawn_handler(Duration::from_millis(50));
+            // On stderr, so that scripts (and tests) know when nothing sent from now on is missed.
+            eprintln!(
+                "lcmtool echo: listening for {channel_regex} on {}",
+                if lcm.url().is_empty() {
+                    "LCM's default URL"
+                } else {
+                    lcm.url()
+                }
+            );
             let deadline = timeout.map(|t| Instant::now() + Duration::from_secs_f64(t.max(0.0)));
             let mut seen = 0u64;
             while count.is_none_or(|c| seen < c) {

@@ -9,6 +9,8 @@ Usage:
       {"json": <fields>, "hex": <Python's own encoding>} or {"error": "…"}
   lcm_python_peer.py TYPES_DIR publish URL CHANNEL TYPE HEX COUNT
       decode HEX with the Python class, re-encode it and publish it COUNT times (PyPI lcm)
+  lcm_python_peer.py TYPES_DIR publish-raw URL CHANNEL HEX
+      publish HEX as it is (PyPI lcm), e.g. a message of a type nobody knows
   lcm_python_peer.py TYPES_DIR subscribe URL CHANNEL COUNT TIMEOUT
       print {"channel", "type", "json"} for COUNT messages (PyPI lcm), decoding by fingerprint
 """
@@ -72,6 +74,10 @@ def main():
         lc = lcm.LCM(url)
         for _ in range(int(count)):
             lc.publish(channel, data)
+    elif cmd == "publish-raw":
+        import lcm
+        url, channel, hexdata = sys.argv[3:6]
+        lcm.LCM(url).publish(channel, bytes.fromhex(hexdata))
     elif cmd == "subscribe":
         import lcm
         import time

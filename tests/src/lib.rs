@@ -196,3 +196,64 @@ pub fn python() -> String {
 pub fn peer_script(name: &str) -> PathBuf {
     workspace_root().join("tests/peers").join(name)
 }
+
+/// The lines a child writes to a pipe, read on a thread so that tests can wait with a timeout.
+pub fn lines_of(pipe: impl std::io::Read + Send + 'static) -> std::sync::mpsc::Receiver<String> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        use std::io::BufRead;
+        for line in std::io::BufReader::new(pipe).lines() {
+            let Ok(line) = line else { break };
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    rx
+}
+
+/// Waits up to `timeout` for a line containing `needle`; returns the lines seen before it.
+pub fn wait_for_line(
+    rx: &std::sync::mpsc::Receiver<String>,
+    needle: &str,
+    timeout: std::time::Duration,
+) -> Result<Vec<String>, String> {
+    let end = std::time::Instant::now() + timeout;
+    let mut seen = Vec::new();
+    loop {
+        let left = end.saturating_duration_since(std::time::Instant::now());
+        match rx.recv_timeout(left) {
+            Ok(l) if l.contains(needle) => return Ok(seen),
+            Ok(l) => seen.push(l),
+            Err(_) => {
+                return Err(format!(
+                    "no line with {needle:?} within {timeout:?}; saw {seen:?}"
+                ))
+            }
+        }
+    }
+}
+
+/// Polls `cond` every 20 ms until it holds or `timeout` passes.
+pub fn wait_until(timeout: std::time::Duration, mut cond: impl FnMut() -> bool) -> bool {
+    let end = std::time::Instant::now() + timeout;
+    while std::time::Instant::now() < end {
+        if cond() {
+            return true;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    cond()
+}
+
+/// The path of a workspace binary, checked to exist (the README's test command builds them
+/// all before the tests run).
+pub fn built_bin(name: &str) -> PathBuf {
+    let p = workspace_bin(name);
+    assert!(
+        p.exists(),
+        "{} is not built: run `cargo build --workspace --bins` first (scripts/test does)",
+        p.display()
+    );
+    p
+}

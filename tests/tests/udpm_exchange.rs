@@ -1,0 +1,318 @@
+//! A real LCM exchange over udpm inside a private network namespace: `lcmtool pub` and a
+//! Python peer (PyPI's `lcm`) publish, `lcmtool echo` and the Python peer receive, Debian's
+//! `lcm-logger` records everything, and `lcmtool log2json` decodes the log; `json2log` writes
+//! it back and Debian's `lcm-logplayer` plays that to `lcmtool echo` again.
+
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use integration_tests::{
+    built_bin, lcm_gen_python, lines_of, peer_script, pypi_lcm_gen, python, wait_for_line,
+    wait_until, KillOnDrop, Netns, TEST_LCM_URL,
+};
+use lcm::Message;
+use lcmtypes::grasp::{JointTrajectory, Plan, PlanStep, Pose, TaskRequest};
+use serde_json::Value;
+
+fn plan(id: i64) -> Plan {
+    let traj = JointTrajectory {
+        num_joints: 2,
+        joint_names: vec!["RARM_JOINT0".into(), "RARM_JOINT1".into()],
+        num_points: 3,
+        times: vec![0.0, 0.5, 1.0],
+        positions: vec![vec![0.0, 0.0], vec![0.1, -0.2], vec![0.2, -0.4]],
+    };
+    Plan {
+        utime: 1_000 + id,
+        plan_id: id,
+        task_id: 7,
+        num_steps: 2,
+        steps: vec![
+            PlanStep {
+                step: PlanStep::STEP_TRAJECTORY,
+                label: "approach".into(),
+                trajectory: traj,
+                ..Default::default()
+            },
+            PlanStep {
+                step: PlanStep::STEP_CLOSE_HAND,
+                label: "grasp".into(),
+                hand: "right_hand".into(),
+                ..Default::default()
+            },
+        ],
+    }
+}
+
+fn log2json(lcmtool: &std::path::Path, log: &std::path::Path) -> Vec<Value> {
+    let out = Command::new(lcmtool)
+        .arg("log2json")
+        .arg(log)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+#[test]
+fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
+    let lcmtool = built_bin("lcmtool");
+    let ns = Netns::new("udpm").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let pydir = dir.path().join("py");
+    lcm_gen_python(&pypi_lcm_gen().unwrap(), &pydir).unwrap();
+    let log = dir.path().join("exchange.lcmlog");
+
+    let _logger = KillOnDrop(
+        ns.command("/usr/bin/lcm-logger")
+            .arg(format!("--lcm-url={TEST_LCM_URL}"))
+            .arg("--flush-interval=10")
+            .arg("-f")
+            .arg(&log)
+            .stdout(Stdio::null())
+            .spawn()
+            .expect("Debian's lcm-logger (liblcm-bin)"),
+    );
+    let mut echo = ns
+        .command(&lcmtool)
+        .args([
+            "echo",
+            "PLAN|TASK_REQUEST|MYSTERY",
+            "--lcm-url",
+            TEST_LCM_URL,
+            "--count",
+            "4",
+            "--timeout",
+            "30",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let echo_out = lines_of(echo.stdout.take().unwrap());
+    let echo_err = lines_of(echo.stderr.take().unwrap());
+    let mut echo = KillOnDrop(echo);
+    let mut py = ns
+        .command(python())
+        .arg(peer_script("lcm_python_peer.py"))
+        .arg(&pydir)
+        .args(["subscribe", TEST_LCM_URL, "PLAN", "2", "30"])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let py_out = lines_of(py.stdout.take().unwrap());
+    let _py = KillOnDrop(py);
+    wait_for_line(&echo_err, "listening", Duration::from_secs(10)).unwrap();
+    wait_for_line(&py_out, "READY", Duration::from_secs(10)).unwrap();
+    // lcm-logger says nothing when it is ready: warm up until its file has an event.
+    assert!(
+        wait_until(Duration::from_secs(10), || {
+            let _ = ns
+                .command(&lcmtool)
+                .args([
+                    "pub",
+                    "--lcm-url",
+                    TEST_LCM_URL,
+                    "WARMUP",
+                    "grasp.stop_request_t",
+                    "{}",
+                ])
+                .status();
+            std::fs::metadata(&log)
+                .map(|m| m.len() > 0)
+                .unwrap_or(false)
+        }),
+        "lcm-logger recorded nothing"
+    );
+
+    // 1: a plan from lcmtool pub (JSON in), 2: a task request from lcmtool pub,
+    // 3: a plan from the Python peer, 4: a message of a type nobody knows.
+    let plan1 = plan(1);
+    let plan1_json = serde_json::to_string(&plan1).unwrap();
+    let st = ns
+        .command(&lcmtool)
+        .args([
+            "pub",
+            "--lcm-url",
+            TEST_LCM_URL,
+            "PLAN",
+            "grasp.plan_t",
+            &plan1_json,
+        ])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let task = TaskRequest {
+        utime: 5,
+        task_id: 7,
+        task: TaskRequest::TASK_PICK_AND_DROP,
+        object: "object1".into(),
+        container: "trash_can".into(),
+        place_pose: Pose {
+            position: [0.5, -0.2, 0.75],
+            orientation: [1.0, 0.0, 0.0, 0.0],
+        },
+        ..Default::default()
+    };
+    let st = ns
+        .command(&lcmtool)
+        .args([
+            "pub",
+            "--lcm-url",
+            TEST_LCM_URL,
+            "TASK_REQUEST",
+            "task_request_t",
+        ])
+        .arg(serde_json::to_string(&task).unwrap())
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let plan2 = plan(2);
+    let hex: String = plan2
+        .encode()
+        .unwrap()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let st = ns
+        .command(python())
+        .arg(peer_script("lcm_python_peer.py"))
+        .arg(&pydir)
+        .args(["publish", TEST_LCM_URL, "PLAN", "grasp.plan_t", &hex, "1"])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let st = ns
+        .command(python())
+        .arg(peer_script("lcm_python_peer.py"))
+        .arg(&pydir)
+        .args([
+            "publish-raw",
+            TEST_LCM_URL,
+            "MYSTERY",
+            "0123456789abcdef0042",
+        ])
+        .status()
+        .unwrap();
+    assert!(st.success());
+
+    // lcmtool echo: the four messages, decoded, the unknown one with its fingerprint.
+    let mut got = Vec::new();
+    while got.len() < 4 {
+        let line = echo_out
+            .recv_timeout(Duration::from_secs(20))
+            .expect("lcmtool echo printed four messages");
+        got.push(serde_json::from_str::<Value>(&line).unwrap());
+    }
+    assert!(wait_until(Duration::from_secs(10), || matches!(
+        echo.0.try_wait(),
+        Ok(Some(_))
+    )));
+    assert_eq!(got[0]["channel"], "PLAN");
+    assert_eq!(got[0]["type"], "grasp.plan_t");
+    assert_eq!(got[0]["msg"], serde_json::to_value(&plan1).unwrap());
+    assert_eq!(got[1]["type"], "grasp.task_request_t");
+    assert_eq!(got[1]["msg"]["container"], "trash_can");
+    assert_eq!(got[2]["msg"], serde_json::to_value(&plan2).unwrap());
+    assert_eq!(got[3]["channel"], "MYSTERY");
+    assert_eq!(got[3]["type"], Value::Null);
+    assert_eq!(got[3]["fingerprint"], "0x0123456789abcdef");
+    assert_eq!(got[3]["data_hex"], "0123456789abcdef0042");
+
+    // The Python peer received both plans and decoded them with its own classes.
+    let mut py_got = Vec::new();
+    while py_got.len() < 2 {
+        let line = py_out
+            .recv_timeout(Duration::from_secs(20))
+            .expect("Python got two plans");
+        py_got.push(serde_json::from_str::<Value>(&line).unwrap());
+    }
+    assert_eq!(py_got[0]["json"]["plan_id"], 1);
+    assert_eq!(
+        py_got[1]["json"]["steps"][0]["trajectory"]["joint_names"][1],
+        "RARM_JOINT1"
+    );
+
+    // The log, decoded by log2json: the same messages in order after the warm-up ones.
+    std::thread::sleep(Duration::from_millis(200));
+    drop(_logger);
+    let events = log2json(&lcmtool, &log);
+    // LCM_SELF_TEST is liblcm's own start-up check of the udpm provider.
+    let real: Vec<&Value> = events
+        .iter()
+        .filter(|e| e["channel"] != "WARMUP" && e["channel"] != "LCM_SELF_TEST")
+        .collect();
+    assert_eq!(real.len(), 4, "{events:?}");
+    for (e, g) in real.iter().zip(&got) {
+        assert_eq!(e["channel"], g["channel"]);
+        assert_eq!(e["type"], g["type"]);
+        assert_eq!(e.get("msg"), g.get("msg"));
+    }
+    assert!(events
+        .windows(2)
+        .all(|w| w[0]["event"].as_i64() < w[1]["event"].as_i64()));
+
+    // json2log writes the JSON back into a log that lcm-logplayer plays.
+    let jsonl = dir.path().join("exchange.jsonl");
+    let text: String = real.iter().map(|e| format!("{e}\n")).collect();
+    std::fs::write(&jsonl, text).unwrap();
+    let replay = dir.path().join("replay.lcmlog");
+    let st = Command::new(&lcmtool)
+        .arg("json2log")
+        .arg(&jsonl)
+        .arg(&replay)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let again = log2json(&lcmtool, &replay);
+    for (a, b) in again.iter().zip(&real) {
+        for k in ["channel", "utime", "type", "msg", "data_hex"] {
+            assert_eq!(a.get(k), b.get(k), "{k}");
+        }
+    }
+    let mut echo2 = ns
+        .command(&lcmtool)
+        .args([
+            "echo",
+            "PLAN|TASK_REQUEST|MYSTERY",
+            "--lcm-url",
+            TEST_LCM_URL,
+            "--count",
+            "4",
+            "--timeout",
+            "30",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let echo2_out = lines_of(echo2.stdout.take().unwrap());
+    let echo2_err = lines_of(echo2.stderr.take().unwrap());
+    let _echo2 = KillOnDrop(echo2);
+    wait_for_line(&echo2_err, "listening", Duration::from_secs(10)).unwrap();
+    let st = ns
+        .command("/usr/bin/lcm-logplayer")
+        .arg(format!("--lcm-url={TEST_LCM_URL}"))
+        .arg("--speed=100")
+        .arg(&replay)
+        .status()
+        .expect("Debian's lcm-logplayer (liblcm-bin)");
+    assert!(st.success());
+    for g in &got {
+        let line = echo2_out
+            .recv_timeout(Duration::from_secs(20))
+            .expect("replayed message");
+        let v: Value = serde_json::from_str(&line).unwrap();
+        assert_eq!(v["channel"], g["channel"]);
+        assert_eq!(v.get("msg"), g.get("msg"));
+        assert_eq!(v.get("data_hex"), g.get("data_hex"));
+    }
+}
