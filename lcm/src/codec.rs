@@ -214,6 +214,20 @@ impl<'a> Decoder<'a> {
         Ok(n)
     }
 
+    /// Checks that the rest of the buffer can hold a constant-size array of `n` elements of
+    /// at least `elem_min_size` bytes each, and returns `n`.
+    pub fn fixed_len(&self, n: usize, elem_min_size: usize) -> Result<usize> {
+        let needed = n.saturating_mul(elem_min_size);
+        if needed > self.remaining() {
+            return Err(Error::Truncated {
+                needed,
+                offset: self.pos,
+                remaining: self.remaining(),
+            });
+        }
+        Ok(n)
+    }
+
     /// A vector for `n` elements, whose capacity never exceeds what the remaining bytes could
     /// hold (elements of zero minimum size get no head start).
     pub fn vec_for<T>(&self, n: usize, elem_min_size: usize) -> Vec<T> {

@@ -240,9 +240,9 @@ impl<'a> Emitter<'a> {
             },
             Some((d, rest)) => {
                 let min = self.min_size(&m.ty, rest);
-                let size = match d {
-                    Dimension::Var(s) => format!("f_{s} as i64"),
-                    Dimension::Const(n) => format!("{n}"),
+                let len = match d {
+                    Dimension::Var(s) => format!("dec.array_len({field:?}, f_{s} as i64, {min})?"),
+                    Dimension::Const(n) => format!("dec.fixed_len({n}, {min})?"),
                 };
                 let inner = self.decode_value(m, rest);
                 let wrap = match d {
@@ -252,7 +252,7 @@ impl<'a> Emitter<'a> {
                     _ => "a".to_string(),
                 };
                 format!(
-                    "{{ let n = dec.array_len({field:?}, {size}, {min})?; let mut a = dec.vec_for(n, {min}); for _ in 0..n {{ a.push({inner}); }} {wrap} }}"
+                    "{{ let n = {len}; let mut a = dec.vec_for(n, {min}); for _ in 0..n {{ a.push({inner}); }} {wrap} }}"
                 )
             }
         }
