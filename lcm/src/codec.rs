@@ -231,11 +231,10 @@ impl<'a> Decoder<'a> {
     /// A vector for `n` elements, whose capacity never exceeds what the remaining bytes could
     /// hold (elements of zero minimum size get no head start).
     pub fn vec_for<T>(&self, n: usize, elem_min_size: usize) -> Vec<T> {
-        let cap = if elem_min_size == 0 {
-            0
-        } else {
-            n.min(self.remaining() / elem_min_size)
-        };
+        let cap = self
+            .remaining()
+            .checked_div(elem_min_size)
+            .map_or(0, |fits| n.min(fits));
         Vec::with_capacity(cap)
     }
 }

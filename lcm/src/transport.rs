@@ -60,7 +60,9 @@ struct SubState {
 struct Inner {
     lcm: *mut sys::lcm_t,
     url: String,
-    // Callback states live until lcm_destroy, so that no callback can see a freed one.
+    // Callback states live until lcm_destroy, so that no callback can see a freed one; boxed
+    // so that their addresses, given to C, stay put when the vector grows.
+    #[allow(clippy::vec_box)]
     subs: Mutex<Vec<Box<SubState>>>,
 }
 

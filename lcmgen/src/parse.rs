@@ -64,8 +64,7 @@ impl<'a> Lexer<'a> {
     fn tokens(mut self) -> Result<Vec<Token>, Error> {
         let mut out = Vec::new();
         let mut comment: Vec<String> = Vec::new();
-        loop {
-            let Some(c) = self.peek(0) else { break };
+        while let Some(c) = self.peek(0) {
             if c.is_whitespace() {
                 // A blank line separates a comment from what follows.
                 if c == '\n' && self.peek(1) == Some('\n') {

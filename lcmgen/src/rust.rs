@@ -148,17 +148,15 @@ impl<'a> Emitter<'a> {
         n
     }
 
-    fn default_expr(&self, ty: &TypeRef, dims: &[Dimension]) -> String {
+    fn default_expr(&self, dims: &[Dimension]) -> String {
         match dims.split_first() {
             None => "::core::default::Default::default()".to_string(),
-            Some((Dimension::Const(n), rest)) if *n <= MAX_RUST_ARRAY => format!(
-                "::core::array::from_fn(|_| {})",
-                self.default_expr(ty, rest)
-            ),
-            Some((Dimension::Const(n), rest)) => format!(
-                "(0..{n}).map(|_| {}).collect()",
-                self.default_expr(ty, rest)
-            ),
+            Some((Dimension::Const(n), rest)) if *n <= MAX_RUST_ARRAY => {
+                format!("::core::array::from_fn(|_| {})", self.default_expr(rest))
+            }
+            Some((Dimension::Const(n), rest)) => {
+                format!("(0..{n}).map(|_| {}).collect()", self.default_expr(rest))
+            }
             Some((Dimension::Var(_), _)) => "::std::vec::Vec::new()".to_string(),
         }
     }
@@ -330,11 +328,7 @@ impl<'a> Emitter<'a> {
         out.push_str("    fn default() -> Self {\n        Self {\n");
         for m in &s.members {
             let (ident, _) = rust_ident(&m.name);
-            let _ = writeln!(
-                out,
-                "            {ident}: {},",
-                self.default_expr(&m.ty, &m.dims)
-            );
+            let _ = writeln!(out, "            {ident}: {},", self.default_expr(&m.dims));
         }
         out.push_str("        }\n    }\n}\n\n");
 
