@@ -1,0 +1,1 @@
+//! Robot and object models, kinematics and collision (issue 3; in progress).
