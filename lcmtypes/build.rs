@@ -1,18 +1,8 @@
 //! Generates the Rust message types from `lcm/*.lcm` with the project's own generator.
 
-use std::path::PathBuf;
-
 fn main() {
-    let dir =
-        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it")).join("lcm");
-    println!("cargo:rerun-if-changed={}", dir.display());
-    let files = lcmgen::TypeSet::lcm_files_in(&dir).unwrap_or_else(|e| panic!("{e}"));
-    for f in &files {
-        println!("cargo:rerun-if-changed={}", f.display());
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lcm");
+    if let Err(e) = lcmgen::build::generate_dir(&dir, "lcmtypes.rs", &Default::default()) {
+        panic!("{e}");
     }
-    let set = lcmgen::TypeSet::parse_files(&files).unwrap_or_else(|e| panic!("{e}"));
-    let code = lcmgen::rust::generate(&set, &lcmgen::rust::Options::default())
-        .unwrap_or_else(|e| panic!("{e}"));
-    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets it")).join("lcmtypes.rs");
-    std::fs::write(&out, code).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
 }

@@ -19,6 +19,7 @@
 //! ```
 
 pub mod ast;
+pub mod build;
 pub mod error;
 pub mod fingerprint;
 pub mod parse;

@@ -44,6 +44,31 @@ fn plan(id: i64) -> Plan {
     }
 }
 
+type Lines = std::sync::mpsc::Receiver<String>;
+
+/// `lcmtool echo` of the test's channels, four messages at most: its stdout and stderr lines.
+fn spawn_echo(ns: &Netns, lcmtool: &std::path::Path) -> (Lines, Lines, KillOnDrop) {
+    let mut echo = ns
+        .command(lcmtool)
+        .args([
+            "echo",
+            "PLAN|TASK_REQUEST|MYSTERY",
+            "--lcm-url",
+            TEST_LCM_URL,
+            "--count",
+            "4",
+            "--timeout",
+            "30",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let out = lines_of(echo.stdout.take().unwrap());
+    let err = lines_of(echo.stderr.take().unwrap());
+    (out, err, KillOnDrop(echo))
+}
+
 fn log2json(lcmtool: &std::path::Path, log: &std::path::Path) -> Vec<Value> {
     let out = Command::new(lcmtool)
         .arg("log2json")
@@ -81,25 +106,7 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
             .spawn()
             .expect("Debian's lcm-logger (liblcm-bin)"),
     );
-    let mut echo = ns
-        .command(&lcmtool)
-        .args([
-            "echo",
-            "PLAN|TASK_REQUEST|MYSTERY",
-            "--lcm-url",
-            TEST_LCM_URL,
-            "--count",
-            "4",
-            "--timeout",
-            "30",
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let echo_out = lines_of(echo.stdout.take().unwrap());
-    let echo_err = lines_of(echo.stderr.take().unwrap());
-    let mut echo = KillOnDrop(echo);
+    let (echo_out, echo_err, mut echo) = spawn_echo(&ns, &lcmtool);
     let mut py = ns
         .command(python())
         .arg(peer_script("lcm_python_peer.py"))
@@ -278,25 +285,7 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
             assert_eq!(a.get(k), b.get(k), "{k}");
         }
     }
-    let mut echo2 = ns
-        .command(&lcmtool)
-        .args([
-            "echo",
-            "PLAN|TASK_REQUEST|MYSTERY",
-            "--lcm-url",
-            TEST_LCM_URL,
-            "--count",
-            "4",
-            "--timeout",
-            "30",
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let echo2_out = lines_of(echo2.stdout.take().unwrap());
-    let echo2_err = lines_of(echo2.stderr.take().unwrap());
-    let _echo2 = KillOnDrop(echo2);
+    let (echo2_out, echo2_err, _echo2) = spawn_echo(&ns, &lcmtool);
     wait_for_line(&echo2_err, "listening", Duration::from_secs(10)).unwrap();
     let st = ns
         .command("/usr/bin/lcm-logplayer")
