@@ -1,0 +1,401 @@
+//! Collision geometry with parry3d-f64: link shapes placed by forward kinematics, an
+//! environment of bodies behind a bounding-volume hierarchy, intersection, contact, distance
+//! and ray-cast queries.
+
+use nalgebra::{Point3, Unit, Vector3};
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
+use parry3d_f64::query::{self, Ray};
+use parry3d_f64::shape::{Ball, Capsule, Compound, Cuboid, Cylinder, SharedShape};
+
+use crate::error::{Result, RobotError};
+use crate::model::{Geometry, GeometryShape, Model};
+use crate::Pose;
+
+/// Converts one URDF geometry to a parry shape in its own frame (meshes become their convex
+/// hull).
+pub fn geometry_shape(shape: &GeometryShape) -> Result<SharedShape> {
+    Ok(match shape {
+        GeometryShape::Box { half_extents } => SharedShape::new(Cuboid::new(*half_extents)),
+        GeometryShape::Cylinder { radius, length } => {
+            // parry cylinders run along y; URDF cylinders along z. The caller applies the
+            // rotation through `urdf_to_parry`.
+            SharedShape::new(Cylinder::new(length / 2.0, *radius))
+        }
+        GeometryShape::Capsule { radius, length } => {
+            SharedShape::new(Capsule::new_y(length / 2.0, *radius))
+        }
+        GeometryShape::Sphere { radius } => SharedShape::new(Ball::new(*radius)),
+        GeometryShape::Mesh(m) => {
+            // Link and object shapes are compounds, which cannot nest a triangle mesh: meshes
+            // collide as their convex hull (rendering uses the full mesh).
+            SharedShape::convex_hull(&m.vertices)
+                .ok_or_else(|| RobotError::Input("mesh is degenerate (no convex hull)".into()))?
+        }
+    })
+}
+
+/// The rotation from parry's y-axis convention to URDF's z-axis convention for cylinders and
+/// capsules (identity for other shapes).
+pub fn urdf_to_parry(shape: &GeometryShape) -> Pose {
+    match shape {
+        GeometryShape::Cylinder { .. } | GeometryShape::Capsule { .. } => {
+            Pose::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
+        }
+        _ => Pose::identity(),
+    }
+}
+
+/// A compound shape of several geometries (in one frame), or `None` if the list is empty.
+pub fn compound_of(geoms: &[Geometry]) -> Result<Option<SharedShape>> {
+    if geoms.is_empty() {
+        return Ok(None);
+    }
+    let mut parts = Vec::with_capacity(geoms.len());
+    for g in geoms {
+        parts.push((
+            g.origin * urdf_to_parry(&g.shape),
+            geometry_shape(&g.shape)?,
+        ));
+    }
+    Ok(Some(SharedShape::new(Compound::new(parts))))
+}
+
+/// A contact between two shapes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Contact point on the first shape (world frame).
+    pub point1: Point3<f64>,
+    /// Contact point on the second shape (world frame).
+    pub point2: Point3<f64>,
+    /// Outward normal of the first shape at `point1` (world frame).
+    pub normal1: Vector3<f64>,
+    /// Outward normal of the second shape at `point2` (world frame).
+    pub normal2: Vector3<f64>,
+    /// Signed distance: negative when penetrating.
+    pub distance: f64,
+}
+
+/// The contact between two placed shapes, if closer than `prediction`.
+pub fn contact(
+    pose1: &Pose,
+    shape1: &SharedShape,
+    pose2: &Pose,
+    shape2: &SharedShape,
+    prediction: f64,
+) -> Result<Option<Contact>> {
+    let c = query::contact(pose1, shape1.as_ref(), pose2, shape2.as_ref(), prediction)
+        .map_err(|e| RobotError::Input(format!("contact query unsupported: {e:?}")))?;
+    Ok(c.map(|c| Contact {
+        point1: c.point1,
+        point2: c.point2,
+        normal1: c.normal1.into_inner(),
+        normal2: c.normal2.into_inner(),
+        distance: c.dist,
+    }))
+}
+
+/// Shapes of every link with collision geometry.
+#[derive(Debug, Clone)]
+pub struct CollisionModel {
+    /// For each link (indexed like [`Model::links`]), its compound collision shape.
+    pub shapes: Vec<Option<SharedShape>>,
+}
+
+impl CollisionModel {
+    /// Builds the link shapes of a model from its `<collision>` elements.
+    pub fn new(model: &Model) -> Result<Self> {
+        let mut shapes = Vec::with_capacity(model.links.len());
+        for l in &model.links {
+            shapes.push(compound_of(&l.collisions)?);
+        }
+        Ok(CollisionModel { shapes })
+    }
+
+    /// Indices of links that have collision geometry.
+    pub fn links_with_geometry(&self) -> Vec<usize> {
+        (0..self.shapes.len())
+            .filter(|&i| self.shapes[i].is_some())
+            .collect()
+    }
+
+    /// World AABB of a link at `pose`, if it has geometry.
+    pub fn link_aabb(&self, link: usize, pose: &Pose) -> Option<Aabb> {
+        self.shapes
+            .get(link)?
+            .as_ref()
+            .map(|s| s.compute_aabb(pose))
+    }
+
+    /// True when links `a` and `b` intersect at the given link poses.
+    /// Out-of-range indices count as no intersection.
+    pub fn links_intersect(&self, poses: &[Pose], a: usize, b: usize) -> bool {
+        if a >= poses.len() || b >= poses.len() {
+            return false;
+        }
+        match (
+            self.shapes.get(a).and_then(|s| s.as_ref()),
+            self.shapes.get(b).and_then(|s| s.as_ref()),
+        ) {
+            (Some(sa), Some(sb)) => {
+                if !sa
+                    .compute_aabb(&poses[a])
+                    .intersects(&sb.compute_aabb(&poses[b]))
+                {
+                    return false;
+                }
+                query::intersection_test(&poses[a], sa.as_ref(), &poses[b], sb.as_ref())
+                    .unwrap_or(false)
+            }
+            _ => false,
+        }
+    }
+
+    /// True when links `a` and `b` are closer than `margin` (or intersect).
+    /// Out-of-range indices count as not within.
+    pub fn links_within(&self, poses: &[Pose], a: usize, b: usize, margin: f64) -> bool {
+        if a >= poses.len() || b >= poses.len() {
+            return false;
+        }
+        match (
+            self.shapes.get(a).and_then(|s| s.as_ref()),
+            self.shapes.get(b).and_then(|s| s.as_ref()),
+        ) {
+            (Some(sa), Some(sb)) => {
+                if !sa
+                    .compute_aabb(&poses[a])
+                    .loosened(margin)
+                    .intersects(&sb.compute_aabb(&poses[b]))
+                {
+                    return false;
+                }
+                query::distance(&poses[a], sa.as_ref(), &poses[b], sb.as_ref())
+                    .is_ok_and(|d| d < margin)
+            }
+            _ => false,
+        }
+    }
+
+    /// The link pairs among `pairs` that intersect.
+    pub fn colliding_pairs(&self, poses: &[Pose], pairs: &[(usize, usize)]) -> Vec<(usize, usize)> {
+        pairs
+            .iter()
+            .copied()
+            .filter(|&(a, b)| self.links_intersect(poses, a, b))
+            .collect()
+    }
+}
+
+/// A rigid body of the environment.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// Name (unique in the environment).
+    pub name: String,
+    /// Shape in the body frame.
+    pub shape: SharedShape,
+    /// Body pose in the world frame.
+    pub pose: Pose,
+}
+
+/// A ray-cast hit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RayHit {
+    /// Index of the body hit.
+    pub body: usize,
+    /// Distance along the (unit) ray direction.
+    pub distance: f64,
+    /// Hit point (world frame).
+    pub point: Point3<f64>,
+    /// Outward surface normal at the hit (world frame).
+    pub normal: Vector3<f64>,
+}
+
+/// Many bodies behind a bounding-volume hierarchy.
+#[derive(Debug, Clone)]
+pub struct Environment {
+    bodies: Vec<Body>,
+    aabbs: Vec<Aabb>,
+    bvh: Bvh,
+}
+
+impl Default for Environment {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Environment {
+    /// An empty environment.
+    pub fn new() -> Self {
+        Environment {
+            bodies: Vec::new(),
+            aabbs: Vec::new(),
+            bvh: Bvh::new(),
+        }
+    }
+
+    /// Builds an environment from bodies.
+    pub fn from_bodies(bodies: Vec<Body>) -> Result<Self> {
+        let mut e = Self::new();
+        for b in bodies {
+            e.push(b)?;
+        }
+        e.rebuild();
+        Ok(e)
+    }
+
+    fn push(&mut self, body: Body) -> Result<()> {
+        if self.bodies.iter().any(|b| b.name == body.name) {
+            return Err(RobotError::Input(format!(
+                "environment already has a body named '{}'",
+                body.name
+            )));
+        }
+        let p = &body.pose;
+        if !(p.translation.vector.iter().all(|x| x.is_finite())
+            && p.rotation.coords.iter().all(|x| x.is_finite()))
+        {
+            return Err(RobotError::Input(format!(
+                "body '{}' has a non-finite pose",
+                body.name
+            )));
+        }
+        self.aabbs.push(body.shape.compute_aabb(&body.pose));
+        self.bodies.push(body);
+        Ok(())
+    }
+
+    fn rebuild(&mut self) {
+        self.bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &self.aabbs);
+    }
+
+    /// Adds a body and returns its index.
+    pub fn add(&mut self, name: &str, shape: SharedShape, pose: Pose) -> Result<usize> {
+        self.push(Body {
+            name: name.to_string(),
+            shape,
+            pose,
+        })?;
+        self.rebuild();
+        Ok(self.bodies.len() - 1)
+    }
+
+    /// Moves a body.
+    pub fn set_pose(&mut self, body: usize, pose: Pose) -> Result<()> {
+        let b = self
+            .bodies
+            .get_mut(body)
+            .ok_or_else(|| RobotError::Input(format!("no body with index {body}")))?;
+        b.pose = pose;
+        self.aabbs[body] = b.shape.compute_aabb(&pose);
+        self.rebuild();
+        Ok(())
+    }
+
+    /// The bodies.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Index of a body by name.
+    pub fn body_id(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    /// Indices of bodies (except those in `ignore`) that intersect `shape` at `pose`.
+    pub fn intersecting(&self, shape: &SharedShape, pose: &Pose, ignore: &[usize]) -> Vec<usize> {
+        let aabb = shape.compute_aabb(pose);
+        let mut out: Vec<usize> = self
+            .bvh
+            .intersect_aabb(&aabb)
+            .map(|i| i as usize)
+            .filter(|i| !ignore.contains(i))
+            .filter(|&i| {
+                let b = &self.bodies[i];
+                query::intersection_test(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
+                    .unwrap_or(false)
+            })
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    /// True when `shape` at `pose` intersects any body not in `ignore`.
+    pub fn collides(&self, shape: &SharedShape, pose: &Pose, ignore: &[usize]) -> bool {
+        let aabb = shape.compute_aabb(pose);
+        let hit = self.bvh.intersect_aabb(&aabb).any(|i| {
+            let i = i as usize;
+            !ignore.contains(&i) && {
+                let b = &self.bodies[i];
+                query::intersection_test(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
+                    .unwrap_or(false)
+            }
+        });
+        hit
+    }
+
+    /// Smallest distance from `shape` at `pose` to any body not in `ignore` (0 when touching or
+    /// penetrating), with the body index; `None` for an empty environment.
+    pub fn distance(
+        &self,
+        shape: &SharedShape,
+        pose: &Pose,
+        ignore: &[usize],
+    ) -> Option<(usize, f64)> {
+        let aabb = shape.compute_aabb(pose);
+        let mut order: Vec<(f64, usize)> = (0..self.bodies.len())
+            .filter(|i| !ignore.contains(i))
+            .map(|i| (aabb_distance(&aabb, &self.aabbs[i]), i))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut best: Option<(usize, f64)> = None;
+        for (lb, i) in order {
+            if let Some((_, d)) = best {
+                if lb >= d {
+                    break;
+                }
+            }
+            let b = &self.bodies[i];
+            if let Ok(d) = query::distance(pose, shape.as_ref(), &b.pose, b.shape.as_ref()) {
+                if !matches!(best, Some((_, bd)) if d >= bd) {
+                    best = Some((i, d));
+                }
+            }
+        }
+        best
+    }
+
+    /// First hit of the ray `origin + t·dir` (dir normalised here), `t ≤ max_distance`.
+    pub fn cast_ray(
+        &self,
+        origin: &Point3<f64>,
+        dir: &Vector3<f64>,
+        max_distance: f64,
+    ) -> Option<RayHit> {
+        let d = Unit::try_new(*dir, 1e-12)?;
+        let ray = Ray::new(*origin, d.into_inner());
+        let (i, _) = self.bvh.cast_ray(&ray, max_distance, |leaf, best| {
+            let b = &self.bodies[leaf as usize];
+            b.shape.cast_ray(&b.pose, &ray, best, true)
+        })?;
+        let b = &self.bodies[i as usize];
+        let hit = b
+            .shape
+            .cast_ray_and_get_normal(&b.pose, &ray, max_distance, true)?;
+        Some(RayHit {
+            body: i as usize,
+            distance: hit.time_of_impact,
+            point: ray.point_at(hit.time_of_impact),
+            normal: hit.normal,
+        })
+    }
+}
+
+fn aabb_distance(a: &Aabb, b: &Aabb) -> f64 {
+    let mut s = 0.0;
+    for k in 0..3 {
+        let gap = (a.mins[k] - b.maxs[k]).max(b.mins[k] - a.maxs[k]).max(0.0);
+        s += gap * gap;
+    }
+    s.sqrt()
+}

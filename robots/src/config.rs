@@ -1,0 +1,103 @@
+//! The TOML configuration next to each robot URDF: chains, hands, preshapes and named poses.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, RobotError};
+
+/// One named chain.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChainConfig {
+    /// Base link name.
+    pub base: String,
+    /// Tip link name.
+    pub tip: String,
+    /// IK solver: `"numeric"` (default) or `"puma560"`.
+    #[serde(default)]
+    pub solver: Option<String>,
+}
+
+/// One finger joint of a hand.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FingerConfig {
+    /// Actuated joint name.
+    pub joint: String,
+    /// +1.0 when increasing the joint value closes the finger, -1.0 otherwise.
+    pub closing: f64,
+}
+
+/// A named hand preshape: joint values set before closing.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PreshapeConfig {
+    /// Preshape name.
+    pub name: String,
+    /// Joint values (actuated hand joints); finger joints not listed start at their open limit.
+    pub joints: BTreeMap<String, f64>,
+}
+
+/// One hand.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HandConfig {
+    /// The arm chain that carries the hand (its tip is the palm link or above it).
+    pub chain: String,
+    /// The link the palm frame is attached to; the hand is this link's subtree.
+    pub palm_link: String,
+    /// Palm frame origin in the palm link.
+    pub origin: [f64; 3],
+    /// Palm normal (approach axis) in the palm link.
+    pub normal: [f64; 3],
+    /// In-palm direction that marks zero roll, in the palm link.
+    pub roll_axis: [f64; 3],
+    /// Finger joints with their closing direction.
+    pub fingers: Vec<FingerConfig>,
+    /// Preshapes.
+    pub preshapes: Vec<PreshapeConfig>,
+}
+
+/// The whole robot configuration file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// Model name (the directory name under the models directory).
+    pub name: String,
+    /// URDF file, relative to the config file.
+    pub urdf: String,
+    /// Allowed-collision list file, relative to the config file.
+    pub acl: String,
+    /// One-line description.
+    #[serde(default)]
+    pub description: String,
+    /// Named chains.
+    pub chains: BTreeMap<String, ChainConfig>,
+    /// Hands by name.
+    #[serde(default)]
+    pub hands: BTreeMap<String, HandConfig>,
+    /// Named configurations (joint name → value; joints not named are zero).
+    #[serde(default)]
+    pub poses: BTreeMap<String, BTreeMap<String, f64>>,
+}
+
+impl RobotConfig {
+    /// Reads and parses a config file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses config text (`path` is used in error messages).
+    pub fn parse(text: &str, path: &Path) -> Result<Self> {
+        toml::from_str(text).map_err(|e| RobotError::Config {
+            path: PathBuf::from(path),
+            message: e.to_string(),
+        })
+    }
+}

@@ -1,0 +1,208 @@
+//! Every model file passes `check_urdf`, loads, and has the structure the issue asks for.
+
+mod common;
+
+use std::process::Command;
+
+use robots::{list_models, load_object, load_robot, ModelKind};
+
+#[test]
+fn every_urdf_passes_check_urdf() {
+    common::require_command(
+        "check_urdf",
+        &["--help"],
+        "install the Debian package liburdfdom-tools",
+    );
+    let all = list_models().unwrap();
+    assert!(
+        all.len() >= 13,
+        "expected 2 robots and at least 11 objects, found {}",
+        all.len()
+    );
+    for e in all {
+        let out = Command::new("check_urdf").arg(&e.urdf).output().unwrap();
+        assert!(
+            out.status.success(),
+            "check_urdf failed on {}: {}{}",
+            e.urdf.display(),
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+#[test]
+fn all_models_load() {
+    for e in list_models().unwrap() {
+        match e.kind {
+            ModelKind::Robot => {
+                load_robot(&e.name).unwrap();
+            }
+            ModelKind::Object => {
+                load_object(&e.name).unwrap();
+            }
+        }
+    }
+}
+
+#[test]
+fn hrp2_structure() {
+    let r = load_robot("hrp2").unwrap();
+    let m = &r.model;
+    for c in ["right_arm", "left_arm"] {
+        assert_eq!(r.chain(c).unwrap().dofs.len(), 6, "{c} must have 6 DOF");
+    }
+    assert_eq!(r.chain("chest").unwrap().dofs.len(), 2);
+    assert_eq!(r.chain("neck").unwrap().dofs.len(), 2);
+    assert_eq!(r.chain("right_arm_chest").unwrap().dofs.len(), 8);
+    assert_eq!(m.dof(), 2 + 2 + 6 + 6 + 1 + 1);
+    for h in ["right", "left"] {
+        let hand = r.hand(h).unwrap();
+        assert_eq!(hand.fingers.len(), 1);
+        let with_geometry = hand
+            .links
+            .iter()
+            .filter(|&&l| r.collision.shapes[l].is_some())
+            .count();
+        assert!(
+            with_geometry >= 2,
+            "hand {h} needs palm and finger collision bodies"
+        );
+    }
+    // Height: top of the head at 1.539 m in the zero pose.
+    let poses = m.fk(&m.zero_config()).unwrap();
+    let mut top = f64::MIN;
+    for (l, s) in r.collision.shapes.iter().enumerate() {
+        if let Some(s) = s {
+            top = top.max(s.compute_aabb(&poses[l]).maxs.z);
+        }
+    }
+    assert!((top - 1.539).abs() < 1e-6, "model height {top}");
+}
+
+#[test]
+fn barrett_hand_couplings() {
+    let r = load_robot("puma560_barrett").unwrap();
+    let m = &r.model;
+    let spread2 = &m.joints[m.joint_id("bh_j21_spread").unwrap()];
+    let mm = spread2.mimic.expect("finger 2 spread mimics finger 1");
+    assert_eq!(m.dof_names()[mm.dof], "bh_j11_spread");
+    assert_eq!(mm.multiplier, -1.0);
+    for f in 1..=3 {
+        let d = &m.joints[m.joint_id(&format!("bh_j{f}3_distal")).unwrap()];
+        let mm = d.mimic.expect("distal mimics proximal");
+        assert_eq!(m.dof_names()[mm.dof], format!("bh_j{f}2_proximal"));
+        assert!((mm.multiplier - 1.0 / 3.0).abs() < 1e-12);
+        assert!((mm.offset - 42f64.to_radians()).abs() < 1e-12);
+    }
+    assert_eq!(m.dof(), 6 + 4);
+    assert_eq!(r.hand("barrett").unwrap().preshapes.len(), 4);
+}
+
+#[test]
+fn unknown_names_are_errors() {
+    assert!(load_robot("nope").is_err());
+    assert!(load_object("hrp2").is_err(), "a robot is not an object");
+    let r = load_robot("hrp2").unwrap();
+    assert!(r.chain("tail").is_err());
+    assert!(r.hand("third").is_err());
+    assert!(r.named_pose("dance").is_err());
+}
+
+#[test]
+fn bad_configs_are_errors() {
+    use robots::{AllowedCollisions, CollisionModel, Model, Robot, RobotConfig};
+    let p = std::path::Path::new("x.toml");
+    assert!(RobotConfig::parse("name = 1", p).is_err());
+    assert!(
+        RobotConfig::parse(
+            "name = \"a\"\nurdf = \"a\"\nacl = \"a\"\nchains = {}\nbogus = 2",
+            p
+        )
+        .is_err(),
+        "unknown keys are rejected"
+    );
+    let model = Model::from_urdf_file(common::model_path("hrp2/hrp2.urdf")).unwrap();
+    let coll = CollisionModel::new(&model).unwrap();
+    let acl = AllowedCollisions::default();
+    let bad_chain = "name = \"hrp2\"\nurdf = \"hrp2.urdf\"\nacl = \"x\"\n[chains.arm]\nbase = \"chest\"\ntip = \"no_link\"\n";
+    let cfg = RobotConfig::parse(bad_chain, p).unwrap();
+    assert!(Robot::assemble(model.clone(), cfg, coll.clone(), acl.clone(), ".".into()).is_err());
+    let reversed = "name = \"hrp2\"\nurdf = \"hrp2.urdf\"\nacl = \"x\"\n[chains.arm]\nbase = \"r_hand\"\ntip = \"chest\"\n";
+    let cfg = RobotConfig::parse(reversed, p).unwrap();
+    assert!(
+        Robot::assemble(model.clone(), cfg, coll.clone(), acl.clone(), ".".into()).is_err(),
+        "tip must be below base"
+    );
+    let bad_solver = "name = \"hrp2\"\nurdf = \"hrp2.urdf\"\nacl = \"x\"\n[chains.arm]\nbase = \"chest\"\ntip = \"r_hand\"\nsolver = \"puma560\"\n";
+    let cfg = RobotConfig::parse(bad_solver, p).unwrap();
+    let r = Robot::assemble(model.clone(), cfg, coll.clone(), acl.clone(), ".".into()).unwrap();
+    let err = r
+        .ik(
+            "arm",
+            &robots::Pose::identity(),
+            &model.zero_config(),
+            &Default::default(),
+        )
+        .unwrap_err();
+    assert!(err.to_string().contains("not a Puma-560-like arm"), "{err}");
+}
+
+#[test]
+fn models_dir_follows_the_environment_variable() {
+    // Only checks the default (the variable is not set by the test runner).
+    if std::env::var_os("ROBOTS_MODELS_DIR").is_none() {
+        assert_eq!(robots::models_dir(), common::model_path(""));
+        assert!(robots::models_dir().join("hrp2/hrp2.urdf").is_file());
+    }
+}
+
+#[test]
+fn urdf_files_match_their_generator() {
+    // The URDFs are written by models/generate_models.py; a hand edit of one side only fails.
+    let dir = std::env::temp_dir().join(format!("robots-gen-{}", std::process::id()));
+    let out = Command::new(common::python())
+        .arg(common::model_path("generate_models.py"))
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .expect("python3 must be installed");
+    assert!(
+        out.status.success(),
+        "generator failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for e in list_models().unwrap() {
+        let rel = e.urdf.strip_prefix(robots::models_dir()).unwrap();
+        let generated = std::fs::read_to_string(dir.join(rel)).unwrap();
+        let shipped = std::fs::read_to_string(&e.urdf).unwrap();
+        assert!(
+            generated == shipped,
+            "{} differs from generate_models.py's output",
+            rel.display()
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn stored_allowed_collision_lists_are_up_to_date() {
+    // Recomputing with the stored sample count, seed and margin gives the stored list.
+    for name in ["hrp2", "puma560_barrett"] {
+        let r = load_robot(name).unwrap();
+        let stored = &r.acl;
+        assert!(stored.samples >= 10_000, "{name}: ACL from too few samples");
+        let fresh = robots::AllowedCollisions::compute(
+            &r.model,
+            &r.collision,
+            stored.samples,
+            stored.seed,
+            stored.margin,
+        )
+        .unwrap();
+        assert!(
+            &fresh == stored,
+            "{name}: stored ACL is stale; run `robots acl {name} --write`"
+        );
+    }
+}
