@@ -64,9 +64,53 @@ impl Image {
     }
 }
 
-struct Tri {
-    p: [Point3<f64>; 3],
-    color: [f64; 3],
+/// A coloured triangle in world coordinates, for drawing things that are not models (sample
+/// points, approach directions, distance maps) with the same camera and shading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tri {
+    /// Corners.
+    pub p: [Point3<f64>; 3],
+    /// RGB in [0, 1].
+    pub color: [f64; 3],
+}
+
+/// Triangles of an axis-aligned cube of half side `half` centred at `c`.
+pub fn cube_tris(c: &Point3<f64>, half: f64, color: [f64; 3]) -> Vec<Tri> {
+    let (v, idx) = Cuboid::new(Vector3::repeat(half)).to_trimesh();
+    idx.iter()
+        .map(|t| Tri {
+            p: [
+                c + v[t[0] as usize].coords,
+                c + v[t[1] as usize].coords,
+                c + v[t[2] as usize].coords,
+            ],
+            color,
+        })
+        .collect()
+}
+
+/// Triangles of a square prism of half width `half` from `a` to `b` (a thick line).
+pub fn segment_tris(a: &Point3<f64>, b: &Point3<f64>, half: f64, color: [f64; 3]) -> Vec<Tri> {
+    let d = b - a;
+    let len = d.norm();
+    if len < 1e-12 {
+        return Vec::new();
+    }
+    let rot = nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), &d).unwrap_or_else(|| {
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+    });
+    let pose = Pose::from_parts((a.coords + d / 2.0).into(), rot);
+    let (v, idx) = Cuboid::new(Vector3::new(half, half, len / 2.0)).to_trimesh();
+    idx.iter()
+        .map(|t| Tri {
+            p: [
+                pose * v[t[0] as usize],
+                pose * v[t[1] as usize],
+                pose * v[t[2] as usize],
+            ],
+            color,
+        })
+        .collect()
 }
 
 const PALETTE: [[f64; 3]; 6] = [
@@ -101,6 +145,15 @@ pub fn render_model(model: &Model, q: &[f64], view: &View) -> Result<Image> {
 /// Renders several models, each at its configuration and world pose (e.g. a robot with the
 /// table and objects of a scene).
 pub fn render_scene(items: &[(&Model, &[f64], Pose)], view: &View) -> Result<Image> {
+    render_scene_with(items, &[], view)
+}
+
+/// [`render_scene`] with extra triangles drawn in the same scene.
+pub fn render_scene_with(
+    items: &[(&Model, &[f64], Pose)],
+    extra: &[Tri],
+    view: &View,
+) -> Result<Image> {
     if view.width == 0 || view.height == 0 || view.width > 2048 || view.height > 2048 {
         return Err(RobotError::Input(format!(
             "image size {}x{} out of range",
@@ -114,6 +167,7 @@ pub fn render_scene(items: &[(&Model, &[f64], Pose)], view: &View) -> Result<Ima
     for (model, q, base) in items {
         add_model(&mut tris, model, q, base)?;
     }
+    tris.extend_from_slice(extra);
     if tris.is_empty() {
         return Err(RobotError::Render("nothing to draw: no geometry".into()));
     }
