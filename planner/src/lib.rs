@@ -3,3 +3,38 @@
 //! The grasp core (force-closure grasp sets, the scoring function, validation and the
 //! bidirectional RRT) and the `planner serve` process are the subject of later issues; this
 //! crate is the place they land in.
+//!
+//! What is here so far (issue 4, paper sections II-A..C), all free of LCM:
+//! - [`force_closure`]: the ε force-closure quality of a set of contacts (friction cones,
+//!   6-D wrench hull by Qhull) and an independent LP force-closure test.
+//! - [`grasp_set`]: the versioned, checksummed binary grasp-set file and a cache directory
+//!   keyed by hand, object and parameter hashes.
+//! - [`grasp_policy`]: the paper's grasping policy (Fig. 3): palm at P_t along P_d, rolled by
+//!   P_r, in preshape P_p, backed out of collision, fingers closed until contact.
+//! - [`precompute`]: N·R·M candidates from ray-grid surface samples, run through the policy
+//!   in parallel, scored by [`force_closure`], kept in a [`GraspSet`]; and the centre-approach
+//!   policy of the paper's reference [1] for comparison.
+//! - [`render`]: Fig. 4-style pictures of a grasp set.
+//! - [`error`]: the crate's one error type.
+//!
+//! Conventions and the file layout are documented in `docs/force-closure.md`.
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod force_closure;
+pub mod grasp_policy;
+pub mod grasp_set;
+pub mod precompute;
+pub mod render;
+
+pub use error::{Error, ModelKind, Result};
+pub use force_closure::{
+    contact_wrenches, epsilon_of_wrenches, force_closure_quality, lp_force_closure,
+    max_distance_from, wrench_rank, Contact, ForceClosureParams, ForceClosureQuality,
+    LpForceClosure, Wrench,
+};
+pub use grasp_set::{
+    hash_bytes, Grasp, GraspCache, GraspCacheKey, GraspContact, GraspSet, GraspSetHeader,
+    SamplingParams,
+};

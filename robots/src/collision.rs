@@ -95,6 +95,50 @@ pub fn contact(
     }))
 }
 
+/// Every contact point between two placed shapes closer than `prediction`: a face resting on
+/// a face gives the corners of the touching patch (parry's contact manifolds), not one point,
+/// which is what friction-cone grasp analysis needs (a parallel-jaw grip on a flat face is force
+/// closure only through its patch).
+pub fn contact_points(
+    pose1: &Pose,
+    shape1: &SharedShape,
+    pose2: &Pose,
+    shape2: &SharedShape,
+    prediction: f64,
+) -> Result<Vec<Contact>> {
+    use parry3d_f64::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
+    let pos12 = pose1.inv_mul(pose2);
+    let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
+    DefaultQueryDispatcher
+        .contact_manifolds(
+            &pos12,
+            shape1.as_ref(),
+            shape2.as_ref(),
+            prediction,
+            &mut manifolds,
+            &mut None,
+        )
+        .map_err(|e| RobotError::Input(format!("contact query unsupported: {e:?}")))?;
+    let mut out = Vec::new();
+    for m in &manifolds {
+        let sub1 = pose1 * m.subshape_pos1.unwrap_or_else(Pose::identity);
+        let sub2 = pose2 * m.subshape_pos2.unwrap_or_else(Pose::identity);
+        for p in &m.points {
+            if p.dist > prediction {
+                continue;
+            }
+            out.push(Contact {
+                point1: sub1 * p.local_p1,
+                point2: sub2 * p.local_p2,
+                normal1: (sub1.rotation * m.local_n1).normalize(),
+                normal2: (sub2.rotation * m.local_n2).normalize(),
+                distance: p.dist,
+            });
+        }
+    }
+    Ok(out)
+}
+
 /// Shapes of every link with collision geometry.
 #[derive(Debug, Clone)]
 pub struct CollisionModel {

@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::shape::SharedShape;
 
-use crate::collision::{contact, Contact};
+use crate::collision::{contact_points, Contact};
 use crate::config::HandConfig;
 use crate::error::{Result, RobotError};
 use crate::model::Model;
@@ -186,7 +186,8 @@ impl Hand {
     }
 
     /// Contacts (closer than `prediction`) between each hand link and an object shape at
-    /// `object_pose`, given link poses from FK.
+    /// `object_pose`, given link poses from FK: every point of each contact patch
+    /// ([`contact_points`]), so one link may contribute several.
     pub fn contacts(
         &self,
         shapes: &[Option<SharedShape>],
@@ -208,7 +209,7 @@ impl Hand {
         let mut out = Vec::new();
         for &l in &self.links {
             if let Some(s) = &shapes[l] {
-                if let Some(c) = contact(&poses[l], s, object_pose, object, prediction)? {
+                for c in contact_points(&poses[l], s, object_pose, object, prediction)? {
                     out.push(LinkContact {
                         link: l,
                         contact: c,

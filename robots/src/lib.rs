@@ -50,7 +50,7 @@ pub mod render;
 pub mod robot;
 
 pub use acl::{AllowedCollisions, AllowedPair, AllowedReason};
-pub use collision::{Body, CollisionModel, Contact, Environment, RayHit};
+pub use collision::{contact_points, Body, CollisionModel, Contact, Environment, RayHit};
 pub use config::{ChainConfig, HandConfig, RobotConfig};
 pub use error::{Result, RobotError};
 pub use hand::Hand;

@@ -1,0 +1,618 @@
+//! Tests of the ε force-closure quality: analytic cases, degenerate sets, invariance, and
+//! agreement with two independent computations (an LP test and scipy's Qhull).
+
+use nalgebra::{Point3, Vector3, Vector6};
+use planner::force_closure::{
+    contact_wrenches, epsilon_of_wrenches, force_closure_quality, lp_force_closure,
+    max_distance_from, Contact, ForceClosureParams, Wrench,
+};
+use planner::Error;
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn c(p: [f64; 3], n: [f64; 3]) -> Contact {
+    Contact::new(Point3::from(p), Vector3::from(n))
+}
+
+/// Cube of half-size 1 centred at the origin; ρ = distance to a corner.
+fn cube_params(mu: f64) -> ForceClosureParams {
+    ForceClosureParams::new(Point3::origin(), 3f64.sqrt()).with_mu(mu)
+}
+
+fn cube_face_centres() -> Vec<Contact> {
+    let mut v = Vec::new();
+    for axis in 0..3 {
+        for s in [1.0, -1.0] {
+            let mut n = [0.0; 3];
+            n[axis] = s;
+            v.push(c(n, n));
+        }
+    }
+    v
+}
+
+fn unit(i: usize, s: f64) -> Wrench {
+    let mut w = Vector6::zeros();
+    w[i] = s;
+    w
+}
+
+fn cross_polytope() -> Vec<Wrench> {
+    (0..6).flat_map(|i| [unit(i, 1.0), unit(i, -1.0)]).collect()
+}
+
+#[test]
+fn cross_polytope_epsilon_is_one_over_sqrt6() {
+    let q = epsilon_of_wrenches(&cross_polytope()).unwrap();
+    assert!(q.is_force_closure);
+    assert_eq!(q.rank, 6);
+    assert_eq!(q.num_wrenches, 12);
+    assert!(
+        (q.epsilon - 1.0 / 6f64.sqrt()).abs() < 1e-9,
+        "ε = {}",
+        q.epsilon
+    );
+    // Volume of the 6-D cross-polytope of radius 1: 2^6 / 6!.
+    assert!(
+        (q.volume - 64.0 / 720.0).abs() < 1e-9,
+        "volume = {}",
+        q.volume
+    );
+}
+
+#[test]
+fn hypercube_epsilon_is_one_and_volume_64() {
+    let w: Vec<Wrench> = (0..64u32)
+        .map(|bits| Vector6::from_fn(|i, _| if bits >> i & 1 == 1 { 1.0 } else { -1.0 }))
+        .collect();
+    let q = epsilon_of_wrenches(&w).unwrap();
+    assert!((q.epsilon - 1.0).abs() < 1e-9, "ε = {}", q.epsilon);
+    assert!((q.volume - 64.0).abs() < 1e-9, "volume = {}", q.volume);
+}
+
+#[test]
+fn origin_outside_or_on_boundary_gives_zero() {
+    // Cross-polytope moved by 2 along x: origin outside.
+    let shifted: Vec<Wrench> = cross_polytope()
+        .into_iter()
+        .map(|w| w + unit(0, 2.0))
+        .collect();
+    let q = epsilon_of_wrenches(&shifted).unwrap();
+    assert_eq!(q.epsilon, 0.0);
+    assert!(!q.is_force_closure);
+    assert!((q.volume - 64.0 / 720.0).abs() < 1e-9);
+    // Moved by exactly 1: the origin is a vertex of the hull, not strictly inside.
+    let touching: Vec<Wrench> = cross_polytope()
+        .into_iter()
+        .map(|w| w + unit(0, 1.0))
+        .collect();
+    assert_eq!(epsilon_of_wrenches(&touching).unwrap().epsilon, 0.0);
+    assert!(!lp_force_closure(&touching).unwrap().is_force_closure);
+}
+
+#[test]
+fn lp_margin_of_cross_polytope_is_uniform_weight() {
+    let lp = lp_force_closure(&cross_polytope()).unwrap();
+    assert!(lp.is_force_closure);
+    assert!(
+        (lp.margin - 1.0 / 12.0).abs() < 1e-9,
+        "margin {}",
+        lp.margin
+    );
+}
+
+#[test]
+fn cube_face_centres_need_friction() {
+    let contacts = cube_face_centres();
+    // Frictionless: normal forces through the centre give no torque → rank 3, not closure.
+    let q0 = force_closure_quality(&contacts, &cube_params(0.0)).unwrap();
+    assert_eq!(q0.rank, 3);
+    assert_eq!(q0.num_wrenches, 6);
+    assert_eq!(q0.epsilon, 0.0);
+    assert!(!q0.is_force_closure);
+    // With friction every torque axis is reachable from four faces.
+    let q = force_closure_quality(&contacts, &cube_params(0.4)).unwrap();
+    assert_eq!(q.rank, 6);
+    assert_eq!(q.num_wrenches, 48);
+    assert!(q.is_force_closure && q.epsilon > 0.05, "ε = {}", q.epsilon);
+    // More friction, larger cones, a larger hull: ε grows.
+    let q8 = force_closure_quality(&contacts, &cube_params(0.8)).unwrap();
+    assert!(q8.epsilon > q.epsilon && q8.volume > q.volume);
+    // A torque about an axis needs tangential force of 1/ρ-scaled lever 1: ε ≤ μ / ρ.
+    assert!(q.epsilon <= 0.4 / 3f64.sqrt() + 1e-12);
+}
+
+#[test]
+fn two_antipodal_point_contacts_are_never_force_closure() {
+    // Hard-finger point contacts cannot resist torque about the line through them, whatever μ:
+    // the wrenches span only 5 dimensions.
+    let contacts = [
+        c([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        c([-1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]),
+    ];
+    for mu in [0.01, 0.4, 2.0] {
+        let q = force_closure_quality(&contacts, &cube_params(mu)).unwrap();
+        assert_eq!(q.rank, 5, "μ = {mu}");
+        assert_eq!(q.epsilon, 0.0);
+    }
+    // Off-axis antipodal pairs (a four-contact pinch) do resist that torque with friction, and
+    // the quality grows with μ from nearly nothing.
+    let pinch = [
+        c([1.0, 0.5, 0.0], [1.0, 0.0, 0.0]),
+        c([1.0, -0.5, 0.0], [1.0, 0.0, 0.0]),
+        c([-1.0, 0.0, 0.5], [-1.0, 0.0, 0.0]),
+        c([-1.0, 0.0, -0.5], [-1.0, 0.0, 0.0]),
+    ];
+    let small = force_closure_quality(&pinch, &cube_params(0.01)).unwrap();
+    let normal = force_closure_quality(&pinch, &cube_params(0.4)).unwrap();
+    assert!(small.is_force_closure && normal.is_force_closure);
+    assert!(small.epsilon < 0.01 && normal.epsilon > 10.0 * small.epsilon);
+    let lp = lp_force_closure(&contact_wrenches(&pinch, &cube_params(0.4)).unwrap()).unwrap();
+    assert!(lp.is_force_closure);
+}
+
+#[test]
+fn contacts_on_one_face_cannot_be_force_closure() {
+    // Every force pushes towards -z; nothing can pull the object up.
+    let mut contacts = Vec::new();
+    for &(x, y) in &[
+        (0.5, 0.5),
+        (-0.5, 0.5),
+        (0.5, -0.5),
+        (-0.5, -0.5),
+        (0.0, 0.0),
+    ] {
+        contacts.push(c([x, y, 1.0], [0.0, 0.0, 1.0]));
+    }
+    let params = cube_params(0.8);
+    // Parallel normals: every force has f_z = -1, the wrenches span 6-D linearly but lie in a
+    // hyperplane off the origin (a flat hull, which Qhull would reject).
+    let q = force_closure_quality(&contacts, &params).unwrap();
+    assert_eq!((q.rank, q.hull_dim), (6, 5));
+    assert_eq!((q.epsilon, q.volume), (0.0, 0.0));
+    let lp = lp_force_closure(&contact_wrenches(&contacts, &params).unwrap()).unwrap();
+    assert!(!lp.is_force_closure);
+    // Tilted normals make the hull full-dimensional; the origin is still outside.
+    let tilted: Vec<Contact> = contacts
+        .iter()
+        .enumerate()
+        .map(|(i, k)| {
+            Contact::new(
+                k.point,
+                Vector3::new(0.05 * i as f64, -0.03 * i as f64, 1.0),
+            )
+        })
+        .collect();
+    let q = force_closure_quality(&tilted, &params).unwrap();
+    assert_eq!((q.rank, q.hull_dim), (6, 6));
+    assert_eq!(q.epsilon, 0.0);
+    assert!(q.volume > 0.0);
+    let lp = lp_force_closure(&contact_wrenches(&tilted, &params).unwrap()).unwrap();
+    assert!(!lp.is_force_closure);
+}
+
+#[test]
+fn degenerate_sets_are_not_errors() {
+    let params = cube_params(0.4);
+    // No contact.
+    let q = force_closure_quality(&[], &params).unwrap();
+    assert_eq!((q.rank, q.num_wrenches, q.epsilon), (0, 0, 0.0));
+    // One contact: w = [f; r × f / ρ] is linear in f, rank 3.
+    let q = force_closure_quality(&[c([0.0, 0.0, 1.0], [0.0, 0.0, 1.0])], &params).unwrap();
+    assert_eq!(q.rank, 3);
+    assert_eq!(q.epsilon, 0.0);
+    // Coplanar frictionless contacts on the rim of the equator of a sphere: all forces in the
+    // xy plane through the centre: rank 2.
+    let rim: Vec<Contact> = (0..8)
+        .map(|k| {
+            let a = k as f64 * std::f64::consts::TAU / 8.0;
+            c([a.cos(), a.sin(), 0.0], [a.cos(), a.sin(), 0.0])
+        })
+        .collect();
+    let q = force_closure_quality(&rim, &cube_params(0.0)).unwrap();
+    assert_eq!(q.rank, 2);
+    assert_eq!(q.epsilon, 0.0);
+    // Wrenches straight in: all zero.
+    let q = epsilon_of_wrenches(&[Vector6::zeros(); 10]).unwrap();
+    assert_eq!((q.rank, q.epsilon), (0, 0.0));
+    assert!(
+        !lp_force_closure(&[Vector6::zeros(); 3])
+            .unwrap()
+            .is_force_closure
+    );
+}
+
+#[test]
+fn invalid_input_is_an_error() {
+    let ok = [c([1.0, 0.0, 0.0], [1.0, 0.0, 0.0])];
+    let nan = [c([f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0])];
+    let zero_normal = [c([1.0, 0.0, 0.0], [0.0, 0.0, 0.0])];
+    let p = cube_params(0.4);
+    assert!(matches!(
+        force_closure_quality(&nan, &p),
+        Err(Error::InvalidInput(_))
+    ));
+    assert!(matches!(
+        force_closure_quality(&zero_normal, &p),
+        Err(Error::InvalidInput(_))
+    ));
+    for bad in [
+        p.with_mu(-0.1),
+        p.with_mu(f64::NAN),
+        p.with_cone_edges(2),
+        ForceClosureParams::new(Point3::origin(), 0.0),
+        ForceClosureParams::new(Point3::origin(), f64::INFINITY),
+        ForceClosureParams::new(Point3::new(f64::NAN, 0.0, 0.0), 1.0),
+    ] {
+        assert!(
+            matches!(
+                force_closure_quality(&ok, &bad),
+                Err(Error::InvalidInput(_))
+            ),
+            "{bad:?}"
+        );
+    }
+    let mut w = cross_polytope();
+    w[3][2] = f64::INFINITY;
+    assert!(matches!(
+        epsilon_of_wrenches(&w),
+        Err(Error::InvalidInput(_))
+    ));
+    assert!(matches!(lp_force_closure(&w), Err(Error::InvalidInput(_))));
+}
+
+#[test]
+fn normals_are_normalised() {
+    let contacts = cube_face_centres();
+    let scaled: Vec<Contact> = contacts
+        .iter()
+        .map(|k| Contact::new(k.point, k.normal * 3.7))
+        .collect();
+    let a = force_closure_quality(&contacts, &cube_params(0.4)).unwrap();
+    let b = force_closure_quality(&scaled, &cube_params(0.4)).unwrap();
+    assert!((a.epsilon - b.epsilon).abs() < 1e-12);
+}
+
+/// Fibonacci-lattice points on a sphere of radius `r`.
+fn sphere_contacts(n: usize, r: f64) -> Vec<Contact> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let s = (1.0 - z * z).sqrt();
+            let a = golden * i as f64;
+            let n = Vector3::new(s * a.cos(), s * a.sin(), z);
+            Contact::new(Point3::from(n * r), n)
+        })
+        .collect()
+}
+
+#[test]
+fn sphere_with_many_contacts() {
+    // With ρ = r, a contact's torque is n × f = μ n × u for a unit tangent u: the support of
+    // the wrench set in any pure-torque direction is at most μ, so ε ≤ μ; a dense set of
+    // contacts with 8-edge cones approaches that bound (the pure-torque directions are the
+    // closest facets, since pure-force directions reach √(1+μ²)).
+    let mu = 0.4;
+    let r = 0.05;
+    let params = ForceClosureParams::new(Point3::origin(), r).with_mu(mu);
+    let q = force_closure_quality(&sphere_contacts(60, r), &params).unwrap();
+    eprintln!("sphere, 60 contacts: ε = {} (μ = {mu})", q.epsilon);
+    assert!(q.is_force_closure);
+    assert!(q.epsilon <= mu + 1e-12, "ε = {}", q.epsilon);
+    assert!(
+        q.epsilon > 0.9 * mu,
+        "ε = {} far below the dense limit μ",
+        q.epsilon
+    );
+    // Fewer contacts (quicker hulls) for the invariances: a sparser set is further from μ.
+    let sparse = force_closure_quality(&sphere_contacts(20, r), &params).unwrap();
+    assert!(sparse.is_force_closure && sparse.epsilon < q.epsilon);
+    // The object's size drops out when ρ scales with it.
+    let big = ForceClosureParams::new(Point3::origin(), 10.0 * r).with_mu(mu);
+    let q_big = force_closure_quality(&sphere_contacts(20, 10.0 * r), &big).unwrap();
+    assert!((sparse.epsilon - q_big.epsilon).abs() < 1e-9);
+    // A centre-of-mass offset shifts the object, not the quality, when everything moves.
+    let offset = Vector3::new(0.3, -0.2, 1.0);
+    let moved: Vec<Contact> = sphere_contacts(20, r)
+        .into_iter()
+        .map(|k| Contact::new(k.point + offset, k.normal))
+        .collect();
+    let moved_params = ForceClosureParams::new(Point3::from(offset), r).with_mu(mu);
+    let q_moved = force_closure_quality(&moved, &moved_params).unwrap();
+    assert!((sparse.epsilon - q_moved.epsilon).abs() < 1e-9);
+}
+
+#[test]
+fn epsilon_is_invariant_to_contact_order() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let params = cube_params(0.5);
+    let mut contacts = cube_face_centres();
+    contacts.push(c([0.3, 1.0, -0.2], [0.0, 1.0, 0.0]));
+    let base = force_closure_quality(&contacts, &params).unwrap();
+    for _ in 0..10 {
+        contacts.shuffle(&mut rng);
+        let q = force_closure_quality(&contacts, &params).unwrap();
+        assert!((q.epsilon - base.epsilon).abs() < 1e-9);
+        assert!((q.volume - base.volume).abs() < 1e-9 * base.volume);
+        // Shuffling the wrenches themselves too.
+        let mut w = contact_wrenches(&contacts, &params).unwrap();
+        w.shuffle(&mut rng);
+        assert!((epsilon_of_wrenches(&w).unwrap().epsilon - base.epsilon).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn max_distance_is_rho() {
+    let corners: Vec<Point3<f64>> = (0..8)
+        .map(|b| {
+            Point3::new(
+                if b & 1 == 0 { 1.0 } else { -1.0 },
+                if b & 2 == 0 { 1.0 } else { -1.0 },
+                if b & 4 == 0 { 1.0 } else { -1.0 },
+            )
+        })
+        .collect();
+    assert!((max_distance_from(&Point3::origin(), &corners) - 3f64.sqrt()).abs() < 1e-15);
+    assert_eq!(max_distance_from(&Point3::origin(), &[]), 0.0);
+}
+
+/// A random grasp-like contact set: 2–5 contacts on the faces of a random box, normals tilted
+/// a little (real meshes are not exact), random μ, centre of mass off the box centre.
+struct RandomCase {
+    contacts: Vec<Contact>,
+    params: ForceClosureParams,
+}
+
+fn random_case(rng: &mut ChaCha8Rng) -> RandomCase {
+    let half = Vector3::new(
+        rng.gen_range(0.02..0.1),
+        rng.gen_range(0.02..0.1),
+        rng.gen_range(0.02..0.1),
+    );
+    let com = Point3::new(
+        rng.gen_range(-0.3..0.3) * half.x,
+        rng.gen_range(-0.3..0.3) * half.y,
+        rng.gen_range(-0.3..0.3) * half.z,
+    );
+    let k = rng.gen_range(2..=5);
+    let contacts = (0..k)
+        .map(|_| {
+            let axis = rng.gen_range(0..3);
+            let sign = if rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+            let mut p = Vector3::new(
+                rng.gen_range(-1.0..1.0) * half.x,
+                rng.gen_range(-1.0..1.0) * half.y,
+                rng.gen_range(-1.0..1.0) * half.z,
+            );
+            p[axis] = sign * half[axis];
+            let mut n = Vector3::zeros();
+            n[axis] = sign;
+            n += Vector3::new(
+                rng.gen_range(-0.2..0.2),
+                rng.gen_range(-0.2..0.2),
+                rng.gen_range(-0.2..0.2),
+            );
+            Contact::new(Point3::from(p), n)
+        })
+        .collect();
+    let corners: Vec<Point3<f64>> = (0..8)
+        .map(|b| {
+            Point3::new(
+                if b & 1 == 0 { half.x } else { -half.x },
+                if b & 2 == 0 { half.y } else { -half.y },
+                if b & 4 == 0 { half.z } else { -half.z },
+            )
+        })
+        .collect();
+    let rho = max_distance_from(&com, &corners);
+    let params = ForceClosureParams::new(com, rho).with_mu(rng.gen_range(0.1..1.0));
+    RandomCase { contacts, params }
+}
+
+#[test]
+fn epsilon_agrees_with_lp_on_random_sets() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2007);
+    let (mut yes, mut no, mut boundary) = (0, 0, 0);
+    for i in 0..300 {
+        let case = random_case(&mut rng);
+        let w = contact_wrenches(&case.contacts, &case.params).unwrap();
+        let q = epsilon_of_wrenches(&w).unwrap();
+        let lp = lp_force_closure(&w).unwrap();
+        assert_eq!(q.rank, lp.rank);
+        if q.is_force_closure != lp.is_force_closure {
+            // Allowed only where the origin is within a hair of the hull boundary.
+            assert!(
+                q.epsilon < 1e-6 && lp.margin < 1e-6,
+                "case {i}: hull says {} (ε {}), LP says {} (margin {})",
+                q.is_force_closure,
+                q.epsilon,
+                lp.is_force_closure,
+                lp.margin
+            );
+            boundary += 1;
+        } else if q.is_force_closure {
+            yes += 1;
+        } else {
+            no += 1;
+        }
+    }
+    eprintln!("LP agreement: {yes} force closure, {no} not, {boundary} boundary cases");
+    // The comparison means something only if both answers occur often.
+    assert!(
+        yes >= 30 && no >= 30,
+        "yes {yes}, no {no}, boundary {boundary}"
+    );
+    assert!(boundary <= 3, "{boundary} boundary cases");
+}
+
+fn python() -> PathBuf {
+    if let Some(p) = std::env::var_os("PYTHON") {
+        return PathBuf::from(p);
+    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../build/venv/bin/python")
+}
+
+const SCIPY_EPSILON: &str = r#"
+import sys
+import numpy as np
+from scipy.spatial import ConvexHull
+for line in open(sys.argv[1]):
+    w = np.array([float(x) for x in line.split()]).reshape(-1, 6)
+    hull = ConvexHull(w)
+    # equations: [unit outward normal, offset], inside points have normal.x + offset < 0
+    worst = hull.equations[:, -1].max()
+    eps = -worst if worst < -1e-12 else 0.0
+    print(repr(float(eps)), repr(float(hull.volume)))
+"#;
+
+#[test]
+fn epsilon_matches_scipy_qhull_on_random_sets() {
+    let py = python();
+    let probe = Command::new(&py)
+        .args(["-c", "import scipy.spatial"])
+        .output();
+    match probe {
+        Ok(out) if out.status.success() => {}
+        Ok(out) => panic!(
+            "{} cannot import scipy ({}); install it with `{} -m pip install scipy` or set PYTHON",
+            py.display(),
+            String::from_utf8_lossy(&out.stderr).trim(),
+            py.display()
+        ),
+        Err(e) => panic!(
+            "Python not found at {} ({e}); create build/venv (scripts/install-deps) or set PYTHON",
+            py.display()
+        ),
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    let mut ours = Vec::new();
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("wrenches.txt");
+    let mut f = std::fs::File::create(&input).unwrap();
+    while ours.len() < 250 {
+        let case = random_case(&mut rng);
+        let w = contact_wrenches(&case.contacts, &case.params).unwrap();
+        let q = epsilon_of_wrenches(&w).unwrap();
+        if q.hull_dim < 6 {
+            continue; // scipy raises on such sets; our answer (ε = 0) is tested elsewhere
+        }
+        let line: Vec<String> = w
+            .iter()
+            .flat_map(|x| x.iter().map(|v| format!("{v:e}")))
+            .collect();
+        writeln!(f, "{}", line.join(" ")).unwrap();
+        ours.push(q);
+    }
+    drop(f);
+    let out = Command::new(&py)
+        .args(["-c", SCIPY_EPSILON])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let theirs: Vec<(f64, f64)> = text
+        .lines()
+        .map(|l| {
+            let mut it = l.split_whitespace().map(|x| x.parse::<f64>().unwrap());
+            (it.next().unwrap(), it.next().unwrap())
+        })
+        .collect();
+    assert_eq!(theirs.len(), ours.len());
+    let mut closure = 0;
+    for (i, (q, (eps, vol))) in ours.iter().zip(&theirs).enumerate() {
+        assert!(
+            (q.epsilon - eps).abs() < 1e-6,
+            "set {i}: ε ours {} scipy {eps}",
+            q.epsilon
+        );
+        assert!(
+            (q.volume - vol).abs() <= 1e-6 * vol.max(1e-12),
+            "set {i}: volume ours {} scipy {vol}",
+            q.volume
+        );
+        closure += q.is_force_closure as usize;
+    }
+    eprintln!(
+        "scipy agreement on {} sets, {closure} force closure",
+        ours.len()
+    );
+    assert!(
+        closure >= 30 && ours.len() - closure >= 30,
+        "{closure} of {}",
+        ours.len()
+    );
+}
+
+#[test]
+fn hulls_on_several_threads_agree() {
+    // The precomputation will run hulls in parallel; Qhull's reentrant library keeps all state
+    // in its own instance, so concurrent calls must give the sequential answers.
+    let mut rng = ChaCha8Rng::seed_from_u64(99);
+    let cases: Vec<Vec<Wrench>> = (0..40)
+        .map(|_| {
+            let case = random_case(&mut rng);
+            contact_wrenches(&case.contacts, &case.params).unwrap()
+        })
+        .collect();
+    let sequential: Vec<f64> = cases
+        .iter()
+        .map(|w| epsilon_of_wrenches(w).unwrap().epsilon)
+        .collect();
+    let parallel: Vec<Vec<f64>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..4)
+            .map(|_| {
+                s.spawn(|| {
+                    cases
+                        .iter()
+                        .map(|w| epsilon_of_wrenches(w).unwrap().epsilon)
+                        .collect::<Vec<f64>>()
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for p in parallel {
+        assert_eq!(p, sequential);
+    }
+}
+
+#[test]
+fn nearly_flat_sets_are_results_not_errors() {
+    // Wrench sets a hair away from flat, around the rank threshold: whichever side of it they
+    // fall, the answer is a quality (here ε = 0, the origin is outside), never an error, from
+    // the hull and from the LP (whose first formulation, with λ ≥ 0, made microlp fail with
+    // "Singular matrix" at a perturbation of 1e-7).
+    let params = cube_params(0.4);
+    let contacts: Vec<Contact> = [(0.5, 0.5), (-0.5, 0.5), (0.5, -0.5), (-0.5, -0.5)]
+        .iter()
+        .map(|&(x, y)| c([x, y, 1.0], [0.0, 0.0, 1.0]))
+        .collect();
+    let flat = contact_wrenches(&contacts, &params).unwrap();
+    for exp in 3..=14 {
+        let mut w = flat.clone();
+        w[5][2] += 10f64.powi(-exp);
+        let q = epsilon_of_wrenches(&w).unwrap_or_else(|e| panic!("perturbation 1e-{exp}: {e}"));
+        assert_eq!(q.epsilon, 0.0, "perturbation 1e-{exp}");
+        let lp = lp_force_closure(&w).unwrap_or_else(|e| panic!("LP, perturbation 1e-{exp}: {e}"));
+        assert!(!lp.is_force_closure, "perturbation 1e-{exp}");
+    }
+    // And around a force-closure set: tiny perturbations keep ε.
+    let fc = contact_wrenches(&cube_face_centres(), &params).unwrap();
+    let base = epsilon_of_wrenches(&fc).unwrap().epsilon;
+    for exp in 6..=14 {
+        let mut w = fc.clone();
+        w[7][4] += 10f64.powi(-exp);
+        let q = epsilon_of_wrenches(&w).unwrap();
+        assert!((q.epsilon - base).abs() < 10f64.powi(-exp) * 10.0 + 1e-12);
+    }
+}

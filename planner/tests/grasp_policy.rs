@@ -1,0 +1,139 @@
+//! The grasping policy and the precomputation on real hand models.
+
+use nalgebra::{Point3, Vector3};
+use parry3d_f64::shape::{Cuboid, SharedShape};
+use planner::grasp_policy::{run, GraspParams, PolicyParams};
+use planner::precompute::{model_hashes, precompute, CandidatePolicy, PrecomputeParams};
+use planner::GraspSet;
+
+fn opposing(normals: &[Vector3<f64>]) -> bool {
+    normals
+        .iter()
+        .any(|a| normals.iter().any(|b| a.dot(b) < -0.9))
+}
+
+#[test]
+fn policy_on_a_box_ends_in_contact_on_both_sides() {
+    let object = SharedShape::new(Cuboid::new(Vector3::new(0.02, 0.02, 0.05)));
+    // The HRP2 gripper (the paper's hand) on a box it can straddle; the Barrett hand's open
+    // fingers point along the approach, so from the top of so slim a box it backs off past it.
+    for (robot_name, hand) in [("hrp2", "right"), ("hrp2", "left")] {
+        let robot = robots::load_robot(robot_name).unwrap();
+        let q0 = robot.model.zero_config();
+        // From the top of a 4 x 4 x 10 cm box, with the fingers closing across it.
+        let mut any = false;
+        let preshapes = robot.hand(hand).unwrap().preshapes.len();
+        for (roll_deg, preshape) in [0.0f64, 45.0, 90.0, 135.0]
+            .into_iter()
+            .flat_map(|r| (0..preshapes).map(move |p| (r, p)))
+        {
+            let g = GraspParams {
+                target: Point3::new(0.0, 0.0, 0.05),
+                approach: -Vector3::z(),
+                roll: roll_deg.to_radians(),
+                preshape,
+            };
+            let r = run(&robot, hand, &q0, &object, &g, &PolicyParams::default())
+                .unwrap()
+                .expect("the hand backs out of the box");
+            let normals: Vec<_> = r.contacts.iter().map(|c| c.contact.normal2).collect();
+            // Never inside the object: every contact within the prediction distance.
+            assert!(
+                r.contacts.iter().all(|c| c.contact.distance > -1e-6),
+                "{robot_name}"
+            );
+            any |= opposing(&normals);
+        }
+        assert!(
+            any,
+            "{robot_name}/{hand}: no roll ends with contacts on opposite sides"
+        );
+    }
+}
+
+#[test]
+fn unknown_preshape_and_bad_inputs_are_errors() {
+    let robot = robots::load_robot("hrp2").unwrap();
+    let object = robots::load_object("object2").unwrap();
+    let params = PrecomputeParams {
+        preshapes: vec!["fist".into()],
+        ..Default::default()
+    };
+    let err = precompute(&robot, "right", &object, &params, &|_, _| {}).unwrap_err();
+    assert!(err.to_string().contains("no preshape \"fist\""), "{err}");
+    let err = precompute(
+        &robot,
+        "nose",
+        &object,
+        &PrecomputeParams::default(),
+        &|_, _| {},
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("nose"), "{err}");
+    let params = PrecomputeParams {
+        spacing: f64::NAN,
+        ..Default::default()
+    };
+    assert!(precompute(&robot, "right", &object, &params, &|_, _| {}).is_err());
+}
+
+#[test]
+fn the_same_file_whatever_the_thread_count() {
+    let robot = robots::load_robot("puma560_barrett").unwrap();
+    let object = robots::load_object("object2").unwrap();
+    let params = PrecomputeParams {
+        spacing: 0.03,
+        rolls: 4,
+        ..Default::default()
+    };
+    let run_with = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| precompute(&robot, "barrett", &object, &params, &|_, _| {}).unwrap())
+    };
+    let (a, ra) = run_with(1);
+    let (b, _) = run_with(2);
+    assert!(ra.force_closure > 0, "{ra:?}");
+    assert_eq!(a.to_bytes().unwrap(), b.to_bytes().unwrap());
+    // Every kept grasp is force closure, and the file reads back with the models' hashes.
+    assert!(a
+        .grasps
+        .iter()
+        .all(|g| g.epsilon > 0.0 && !g.contacts.is_empty()));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("b.grasps");
+    a.write_to(&path).unwrap();
+    let (hand_hash, object_hash) = model_hashes("puma560_barrett", "object2").unwrap();
+    assert_eq!(
+        GraspSet::read_from(&path, Some(hand_hash), Some(object_hash)).unwrap(),
+        a
+    );
+    let (_, other_object) = model_hashes("puma560_barrett", "object3").unwrap();
+    assert!(GraspSet::read_from(&path, Some(hand_hash), Some(other_object)).is_err());
+}
+
+#[test]
+fn the_surface_policy_finds_more_force_closure_than_the_centre_policy() {
+    // The paper's claim (section II-B) for the Barrett hand on the T-shaped object.
+    let robot = robots::load_robot("puma560_barrett").unwrap();
+    let object = robots::load_object("object1").unwrap();
+    let share = |policy| {
+        let params = PrecomputeParams {
+            spacing: 0.03,
+            rolls: 4,
+            policy,
+            ..Default::default()
+        };
+        precompute(&robot, "barrett", &object, &params, &|_, _| {})
+            .unwrap()
+            .1
+            .force_closure_share()
+    };
+    let (surface, centre) = (
+        share(CandidatePolicy::SurfaceNormal),
+        share(CandidatePolicy::CentreApproach),
+    );
+    assert!(surface > centre, "surface {surface}, centre {centre}");
+}
