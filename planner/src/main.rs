@@ -283,10 +283,12 @@ fn run(cli: Cli) -> planner::Result<()> {
                         "share": r.force_closure_share()}),
                     );
                 }
-                println!(
-                    "| {object} | surface / centre | | | {:.2} x |",
-                    shares[0] / shares[1].max(1e-12)
-                );
+                let ratio = if shares[1] > 0.0 {
+                    format!("{:.2} x", shares[0] / shares[1])
+                } else {
+                    "no centre-policy grasp".to_string()
+                };
+                println!("| {object} | surface / centre | | | {ratio} |");
             }
             if let Some(path) = json {
                 let doc = json!({"robot": robot, "hand": hand, "spacing": sampling.spacing,

@@ -331,3 +331,28 @@ fn to_grasp(
         volume: quality.volume,
     })
 }
+
+/// The grasp set of `hand` on `object` from the cache directory, computed and stored there on
+/// first use. The cache key holds the hand and object model hashes and a hash of `params`, so a
+/// changed model or setting never returns a stale set.
+pub fn cached(
+    cache: &crate::grasp_set::GraspCache,
+    robot: &Robot,
+    hand: &str,
+    object: &ObjectModel,
+    params: &PrecomputeParams,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<GraspSet> {
+    let (hand_hash, object_hash) = model_hashes(robot.name(), &object.name)?;
+    let key = crate::grasp_set::GraspCacheKey {
+        hand_name: format!("{}_{}", robot.name(), hand),
+        hand_hash,
+        object_name: object.name.clone(),
+        object_hash,
+        // Debug formatting of the parameters is canonical enough: same settings, same text.
+        params_hash: hash_bytes(format!("{params:?}").as_bytes()),
+    };
+    cache.load_or_compute(&key, || {
+        precompute(robot, hand, object, params, progress).map(|(set, _)| set)
+    })
+}

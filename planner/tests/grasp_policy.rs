@@ -137,3 +137,37 @@ fn the_surface_policy_finds_more_force_closure_than_the_centre_policy() {
     );
     assert!(surface > centre, "surface {surface}, centre {centre}");
 }
+
+#[test]
+fn the_cache_computes_once_and_then_loads() {
+    let robot = robots::load_robot("puma560_barrett").unwrap();
+    let object = robots::load_object("object2").unwrap();
+    let params = PrecomputeParams {
+        spacing: 0.04,
+        rolls: 2,
+        ..Default::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let cache = planner::GraspCache::new(dir.path());
+    let calls = std::sync::atomic::AtomicUsize::new(0);
+    let count = |_: usize, _: usize| {
+        calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    };
+    let a =
+        planner::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
+    let computed = calls.load(std::sync::atomic::Ordering::Relaxed);
+    assert!(computed > 0);
+    let b =
+        planner::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(
+        calls.load(std::sync::atomic::Ordering::Relaxed),
+        computed,
+        "second call loaded"
+    );
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    // Other settings: another file.
+    let other = PrecomputeParams { rolls: 3, ..params };
+    planner::precompute::cached(&cache, &robot, "barrett", &object, &other, &|_, _| {}).unwrap();
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+}
