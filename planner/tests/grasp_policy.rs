@@ -171,3 +171,28 @@ fn the_cache_computes_once_and_then_loads() {
     planner::precompute::cached(&cache, &robot, "barrett", &object, &other, &|_, _| {}).unwrap();
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
 }
+
+#[test]
+fn the_shipped_grasp_sets_match_the_models() {
+    // planner/grasps/ holds the sets of every hand on the three objects (scripts/grasp-sets);
+    // a model change without recomputing them fails here, naming the model.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("grasps");
+    let mut n = 0;
+    for (robot, hand) in [
+        ("hrp2", "right"),
+        ("hrp2", "left"),
+        ("puma560_barrett", "barrett"),
+    ] {
+        for object in ["object1", "object2", "object3"] {
+            let path = dir.join(format!("{robot}_{hand}_{object}.grasps"));
+            let (hh, oh) = model_hashes(robot, object).unwrap();
+            let set = GraspSet::read_from(&path, Some(hh), Some(oh))
+                .unwrap_or_else(|e| panic!("{e} (rerun scripts/grasp-sets)"));
+            assert!(!set.grasps.is_empty(), "{}", path.display());
+            assert!(set.grasps.iter().all(|g| g.epsilon > 0.0));
+            assert_eq!(set.header.object_name, object);
+            n += 1;
+        }
+    }
+    assert_eq!(n, 9);
+}
