@@ -88,16 +88,7 @@ fn slide_until_touch(
     at: &dyn Fn(f64) -> Pose,
     params: &PolicyParams,
 ) -> robots::Result<Option<f64>> {
-    let hits = |d: f64| -> robots::Result<bool> {
-        let poses = robot.floating_hand_poses(hand, q, &at(d))?;
-        let id = Pose::identity();
-        Ok(links.iter().any(|&l| {
-            robot.collision.shapes[l].as_ref().is_some_and(|s| {
-                parry3d_f64::query::intersection_test(&poses[l], s.as_ref(), &id, object.as_ref())
-                    .unwrap_or(true)
-            })
-        }))
-    };
+    let hits = |d: f64| links_hit_object(robot, hand, q, &at(d), links, object);
     if hits(0.0)? {
         return Ok(None);
     }
@@ -122,6 +113,26 @@ fn slide_until_touch(
     Ok(None)
 }
 
+/// Whether any of the hand links `links`, the hand floating with its palm frame at `palm`,
+/// penetrates `object` (at the origin). A query parry cannot answer counts as a hit.
+fn links_hit_object(
+    robot: &Robot,
+    hand: &str,
+    q: &[f64],
+    palm: &Pose,
+    links: &[usize],
+    object: &SharedShape,
+) -> robots::Result<bool> {
+    let poses = robot.floating_hand_poses(hand, q, palm)?;
+    let id = Pose::identity();
+    Ok(links.iter().any(|&l| {
+        robot.collision.shapes[l].as_ref().is_some_and(|s| {
+            parry3d_f64::query::intersection_test(&poses[l], s.as_ref(), &id, object.as_ref())
+                .unwrap_or(true)
+        })
+    }))
+}
+
 fn hand_hits_object(
     robot: &Robot,
     hand: &str,
@@ -129,15 +140,7 @@ fn hand_hits_object(
     palm: &Pose,
     object: &SharedShape,
 ) -> robots::Result<bool> {
-    let h = robot.hand(hand)?;
-    let poses = robot.floating_hand_poses(hand, q, palm)?;
-    let id = Pose::identity();
-    Ok(h.links.iter().any(|&l| {
-        robot.collision.shapes[l].as_ref().is_some_and(|s| {
-            parry3d_f64::query::intersection_test(&poses[l], s.as_ref(), &id, object.as_ref())
-                .unwrap_or(true)
-        })
-    }))
+    links_hit_object(robot, hand, q, palm, &robot.hand(hand)?.links, object)
 }
 
 /// Runs the policy for one grasp of `hand` on `object` (in its own frame), starting from the
@@ -186,14 +189,17 @@ pub fn run(
     }
     let mut palm = at(hi);
     let preshaped = q.clone();
-    let (mut q, mut contacts) = robot.close_floating_hand(
-        hand,
-        &preshaped,
-        &palm,
-        object,
-        &Pose::identity(),
-        params.finger_step,
-    )?;
+    let close = |palm: &Pose| {
+        robot.close_floating_hand(
+            hand,
+            &preshaped,
+            palm,
+            object,
+            &Pose::identity(),
+            params.finger_step,
+        )
+    };
+    let (mut q, mut contacts) = close(&palm)?;
     // A one-finger gripper closes its finger against the fixed jaw of its palm link. A real
     // gripper pulls the object onto that jaw as it closes; kinematically, the hand slides
     // (across the approach) towards the finger's contact until the jaw touches, and closes again.
@@ -227,14 +233,7 @@ pub fn run(
                 slide_until_touch(robot, hand, &preshaped, &jaw, object, &slid, params)?
             {
                 palm = slid(d);
-                (q, contacts) = robot.close_floating_hand(
-                    hand,
-                    &preshaped,
-                    &palm,
-                    object,
-                    &Pose::identity(),
-                    params.finger_step,
-                )?;
+                (q, contacts) = close(&palm)?;
             }
         }
     }
