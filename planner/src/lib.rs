@@ -15,18 +15,22 @@
 //!   in parallel, scored by [`force_closure`], kept in a [`GraspSet`]; and the centre-approach
 //!   policy of the paper's reference [1] for comparison.
 //! - [`render`]: Fig. 4-style pictures of a grasp set.
+//! - [`distance_map`] and [`scoring`] (issue 5, paper section II-D): the cone distance map of
+//!   equation 2 and G = exp(c1·G_q)·exp(c2·G_b)·exp(c3·G_e) over a grasp set.
 //! - [`error`]: the crate's one error type.
 //!
 //! Conventions and the file layout are documented in `docs/force-closure.md`.
 
 #![warn(missing_docs)]
 
+pub mod distance_map;
 pub mod error;
 pub mod force_closure;
 pub mod grasp_policy;
 pub mod grasp_set;
 pub mod precompute;
 pub mod render;
+pub mod scoring;
 
 pub use error::{Error, ModelKind, Result};
 pub use force_closure::{

@@ -92,10 +92,11 @@ impl PrecomputeReport {
 }
 
 /// The object's centre of mass (uniform density) and ρ, its largest distance from it (over a
-/// fine surface sample, 2 mm).
+/// fine surface sample, 2 mm apart).
 pub fn mass_centre_and_radius(object: &ObjectModel) -> Result<(Point3<f64>, f64)> {
     let c = object.shape.mass_properties(1.0).local_com;
-    let fine = object.sample_surface(0.002, 0.0)?;
+    // The grids start 5 mm off the bounding box: rays from on the surface would hit at 0.
+    let fine = object.sample_surface(0.002, 0.005)?;
     let points: Vec<Point3<f64>> = fine.iter().map(|s| s.point).collect();
     let rho = max_distance_from(&c, &points);
     if rho.is_nan() || rho <= 0.0 {

@@ -1,0 +1,139 @@
+//! The grasp-scoring function G(O, E, P) of the paper (section II-D):
+//! G = exp(c1·G_q) · exp(c2·G_b) · exp(c3·G_e), evaluated for every grasp of a set with the
+//! grasps transformed by the object's pose.
+//!
+//! - G_q: the grasp's force-closure quality ε, from the grasp set.
+//! - G_b: the cosine of the angle between the approach direction and the vector from the
+//!   robot to the object, so that grasps whose palm faces away from the robot rank higher.
+//! - G_e: the environment clearance: the weighted average of the distance map at the k map
+//!   points nearest to the grasp's target point (a k-d tree), weights falling off with
+//!   distance.
+
+use kiddo::{KdTree, SquaredEuclidean};
+use nalgebra::{Point3, Vector3};
+use robots::Pose;
+
+use crate::distance_map::DistanceMap;
+use crate::grasp_set::GraspSet;
+use crate::{Error, Result};
+
+/// The coefficients of G and the neighbourhood of G_e.
+///
+/// The defaults are provisional: chosen by hand so that each term can change the order of
+/// grasps (ε is about 0.01–0.1, G_b in [−1, 1], G_e in metres up to the 0.3 m cap), before the
+/// benchmark of the paper's section IV-A is in place; they are to be tuned on scenes generated
+/// with seeds other than the benchmark's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScoringParams {
+    /// c1, the weight of G_q.
+    pub c_quality: f64,
+    /// c2, the weight of G_b.
+    pub c_direction: f64,
+    /// c3, the weight of G_e.
+    pub c_environment: f64,
+    /// k, the number of map points averaged for G_e.
+    pub neighbours: usize,
+}
+
+impl Default for ScoringParams {
+    fn default() -> Self {
+        ScoringParams {
+            c_quality: 10.0,
+            c_direction: 1.0,
+            c_environment: 20.0,
+            neighbours: 8,
+        }
+    }
+}
+
+/// The terms and the score of one grasp.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GraspScore {
+    /// Index of the grasp in its set.
+    pub index: usize,
+    /// G_q.
+    pub quality: f64,
+    /// G_b.
+    pub direction: f64,
+    /// G_e, metres.
+    pub environment: f64,
+    /// G.
+    pub score: f64,
+}
+
+/// A k-d tree over a distance map's points, for G_e.
+pub struct ClearanceIndex<'a> {
+    map: &'a DistanceMap,
+    tree: KdTree<f64, 3>,
+}
+
+impl<'a> ClearanceIndex<'a> {
+    /// Indexes the map's points (object frame).
+    pub fn new(map: &'a DistanceMap) -> Self {
+        let mut tree: KdTree<f64, 3> = KdTree::with_capacity(map.points.len().max(1));
+        for (i, p) in map.points.iter().enumerate() {
+            tree.add(&[p.x, p.y, p.z], i as u64);
+        }
+        ClearanceIndex { map, tree }
+    }
+
+    /// G_e at `target` (object frame): the average of the map at the k nearest points, each
+    /// weighted by 1 / (distance + 1 mm) so that the nearest dominate.
+    pub fn clearance(&self, target: &Point3<f64>, k: usize) -> f64 {
+        if self.map.points.is_empty() {
+            return 0.0;
+        }
+        let nearest = self
+            .tree
+            .nearest_n::<SquaredEuclidean>(&[target.x, target.y, target.z], k.max(1));
+        let (mut sum, mut weights) = (0.0, 0.0);
+        for n in nearest {
+            let w = 1.0 / (n.distance.sqrt() + 1e-3);
+            sum += w * self.map.distances[n.item as usize];
+            weights += w;
+        }
+        sum / weights
+    }
+}
+
+/// Scores every grasp of `set` for the object at `object_pose` seen from a robot at
+/// `robot_position` (world frame), best first (ties keep the set's order).
+pub fn score_grasps(
+    set: &GraspSet,
+    object_pose: &Pose,
+    robot_position: &Point3<f64>,
+    map: &DistanceMap,
+    params: &ScoringParams,
+) -> Result<Vec<GraspScore>> {
+    let to_object: Vector3<f64> = object_pose.translation.vector - robot_position.coords;
+    if !to_object.iter().all(|v| v.is_finite()) || to_object.norm() < 1e-9 {
+        return Err(Error::InvalidInput(format!(
+            "the robot ({robot_position}) and the object ({}) must be at distinct finite positions",
+            object_pose.translation.vector
+        )));
+    }
+    let to_object = to_object.normalize();
+    let index = ClearanceIndex::new(map);
+    let mut scores: Vec<GraspScore> = set
+        .grasps
+        .iter()
+        .enumerate()
+        .map(|(i, g)| {
+            let approach = (object_pose.rotation * g.approach).normalize();
+            let quality = g.epsilon;
+            let direction = approach.dot(&to_object);
+            let environment = index.clearance(&g.target, params.neighbours);
+            GraspScore {
+                index: i,
+                quality,
+                direction,
+                environment,
+                score: (params.c_quality * quality).exp()
+                    * (params.c_direction * direction).exp()
+                    * (params.c_environment * environment).exp(),
+            }
+        })
+        .collect();
+    scores.sort_by(|a, b| b.score.total_cmp(&a.score));
+    Ok(scores)
+}

@@ -1,0 +1,177 @@
+//! The distance map and the scoring function on scenes with known answers.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::shape::{Cuboid, SharedShape};
+use planner::distance_map::{compute, DistanceMapParams};
+use planner::grasp_set::{Grasp, GraspSet, GraspSetHeader, SamplingParams};
+use planner::scoring::{score_grasps, ScoringParams};
+use robots::{Environment, Model, ObjectModel, Pose};
+
+/// A 4 cm cube centred at its frame's origin.
+fn cube() -> ObjectModel {
+    let urdf = r#"<robot name="cube"><link name="base"><collision><geometry><box size="0.04 0.04 0.04"/></geometry></collision></link></robot>"#;
+    ObjectModel::from_model(Model::from_urdf_str(urdf).unwrap()).unwrap()
+}
+
+/// A wall (1 m × 1 m, 2 cm thick) whose face towards −x is at x = `face_x`.
+fn wall_at(face_x: f64) -> Environment {
+    let mut env = Environment::new();
+    let shape = SharedShape::new(Cuboid::new(Vector3::new(0.01, 0.5, 0.5)));
+    env.add("wall", shape, Pose::translation(face_x + 0.01, 0.0, 0.0))
+        .unwrap();
+    env
+}
+
+#[test]
+fn distance_map_of_a_wall_at_a_known_distance() {
+    let object = cube();
+    // The cube's +x face is at x = 0.02; the wall's face at 0.10: 8 cm of clearance.
+    let env = wall_at(0.10);
+    let params = DistanceMapParams::default();
+    let map = compute(&object, &Pose::identity(), &env, &params).unwrap();
+    let mut facing = 0;
+    for ((p, n), d) in map.points.iter().zip(&map.normals).zip(&map.distances) {
+        if n.x > 0.99 {
+            // Along the normal the wall is 8 cm away; every other ray of the cone is longer.
+            assert!((d - 0.08).abs() < 1e-9, "{p}: {d}");
+            facing += 1;
+        } else if n.x < -0.99 {
+            assert_eq!(*d, params.max_distance, "{p}");
+        }
+        assert!(*d >= 0.0 && *d <= params.max_distance);
+    }
+    assert!(facing >= 9, "{facing} points on the face towards the wall");
+
+    // Moved with its pose: the same cube 5 cm further from the wall sees 13 cm.
+    let moved = compute(&object, &Pose::translation(-0.05, 0.0, 0.0), &env, &params).unwrap();
+    for (n, d) in moved.normals.iter().zip(&moved.distances) {
+        if n.x > 0.99 {
+            assert!((d - 0.13).abs() < 1e-9, "{d}");
+        }
+    }
+}
+
+#[test]
+fn bad_distance_map_settings_are_errors() {
+    let bad = DistanceMapParams {
+        rays: 0,
+        ..Default::default()
+    };
+    assert!(compute(&cube(), &Pose::identity(), &Environment::new(), &bad).is_err());
+}
+
+fn grasp(target: Point3<f64>, approach: Vector3<f64>, epsilon: f64) -> Grasp {
+    Grasp {
+        target,
+        approach,
+        roll: 0.0,
+        preshape_index: 0,
+        preshape_joints: vec![],
+        hand_pose: Isometry3::identity(),
+        finger_joints: vec![],
+        contacts: vec![],
+        epsilon,
+        volume: 0.0,
+    }
+}
+
+fn set_of(grasps: Vec<Grasp>) -> GraspSet {
+    GraspSet {
+        header: GraspSetHeader {
+            hand_hash: [0; 32],
+            object_hash: [0; 32],
+            tool_version: "test".into(),
+            hand_name: "hand".into(),
+            object_name: "cube".into(),
+            sampling: SamplingParams {
+                grid_spacing: 0.02,
+                num_rolls: 1,
+                preshape_names: vec!["open".into()],
+            },
+            mu: 0.4,
+            cone_edges: 8,
+            center_of_mass: Point3::origin(),
+            torque_scale: 0.035,
+            finger_joint_names: vec![],
+        },
+        grasps,
+    }
+}
+
+#[test]
+fn a_grasp_into_a_nearby_wall_ranks_below_one_into_free_space() {
+    let object = cube();
+    let env = wall_at(0.05);
+    let map = compute(
+        &object,
+        &Pose::identity(),
+        &env,
+        &DistanceMapParams::default(),
+    )
+    .unwrap();
+    // Same quality; both approach at right angles to the robot's direction (G_b = 0 for both).
+    let set = set_of(vec![
+        grasp(Point3::new(0.02, 0.0, 0.0), -Vector3::x(), 0.05), // from the wall's side
+        grasp(Point3::new(-0.02, 0.0, 0.0), Vector3::x(), 0.05), // from open space
+    ]);
+    let robot = Point3::new(0.0, -1.0, 0.0);
+    let scores = score_grasps(
+        &set,
+        &Pose::identity(),
+        &robot,
+        &map,
+        &ScoringParams::default(),
+    )
+    .unwrap();
+    assert_eq!(scores[0].index, 1, "{scores:?}");
+    assert!((scores[1].environment - 0.03).abs() < 1e-6, "{scores:?}");
+    assert!(scores[0].environment > 0.2);
+    assert!(scores.iter().all(|s| s.direction.abs() < 1e-12));
+}
+
+#[test]
+fn each_term_orders_grasps_as_the_paper_says() {
+    let object = cube();
+    let map = compute(
+        &object,
+        &Pose::identity(),
+        &Environment::new(),
+        &DistanceMapParams::default(),
+    )
+    .unwrap();
+    let robot = Point3::new(-1.0, 0.0, 0.0);
+    // G_b: approaching along robot→object (palm away from the robot) beats approaching back
+    // towards the robot; G_q: the higher ε wins when all else is equal.
+    let set = set_of(vec![
+        grasp(Point3::new(0.02, 0.0, 0.0), -Vector3::x(), 0.05),
+        grasp(Point3::new(-0.02, 0.0, 0.0), Vector3::x(), 0.05),
+        grasp(Point3::new(-0.02, 0.01, 0.0), Vector3::x(), 0.08),
+    ]);
+    let s = score_grasps(
+        &set,
+        &Pose::identity(),
+        &robot,
+        &map,
+        &ScoringParams::default(),
+    )
+    .unwrap();
+    let order: Vec<usize> = s.iter().map(|g| g.index).collect();
+    assert_eq!(order, [2, 1, 0], "{s:?}");
+    assert!((s[1].direction - 1.0).abs() < 1e-12 && (s[2].direction + 1.0).abs() < 1e-12);
+    // The object's pose turns the approach directions: rotated half a turn, the order flips.
+    let turned = Pose::from_parts(
+        Default::default(),
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI),
+    );
+    let t = score_grasps(&set, &turned, &robot, &map, &ScoringParams::default()).unwrap();
+    assert_eq!(t[0].index, 0, "{t:?}");
+    // The robot at the object's position is an error, not a NaN ranking.
+    assert!(score_grasps(
+        &set,
+        &Pose::identity(),
+        &Point3::origin(),
+        &map,
+        &ScoringParams::default()
+    )
+    .is_err());
+}
