@@ -86,6 +86,9 @@ pub struct RobotSection {
     pub chains: BTreeMap<String, String>,
     /// The named pose the robot starts from in generated scenes.
     pub start_pose: Option<String>,
+    /// Where one hand hands an object over to the other (robot frame, metres): a point both
+    /// hands reach with several palm orientations (docs/robots.md, the hand-over region).
+    pub hand_over_point: Option<[f64; 3]>,
 }
 
 /// One robot's benchmark: the hand and the scenes.
@@ -200,6 +203,14 @@ impl Config {
             .get(robot)
             .and_then(|r| r.chains.get(hand))
             .map(String::as_str)
+    }
+
+    /// Where `robot` hands objects from one hand to the other, robot frame, if configured.
+    pub fn hand_over_point(&self, robot: &str) -> Option<nalgebra::Point3<f64>> {
+        self.robots
+            .get(robot)
+            .and_then(|r| r.hand_over_point)
+            .map(|[x, y, z]| nalgebra::Point3::new(x, y, z))
     }
 
     /// The named start pose of `robot` ("home" unless configured).

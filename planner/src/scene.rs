@@ -272,6 +272,15 @@ impl PlanningScene {
         })
     }
 
+    /// The same scene with the target at `pose` (robot frame): where it will be once placed,
+    /// or held up for a hand-over.
+    pub fn with_target_pose(&self, pose: Pose) -> PlanningScene {
+        PlanningScene {
+            target_pose: pose,
+            ..self.clone()
+        }
+    }
+
     /// The body of `obstacles` right below `point` (robot frame), the first one a vertical
     /// ray down hits: what an object resting there stands on.
     pub fn support_below(&self, point: &nalgebra::Point3<f64>) -> Option<usize> {

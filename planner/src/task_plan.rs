@@ -502,7 +502,7 @@ pub fn plan_pick(robot: &Robot, task: &PickTask, params: &PlannerParams) -> Resu
         if failures.is_empty() {
             times.validation = t_val.elapsed().as_secs_f64();
         }
-        match plan_pick_with(robot, &problem, &scene, task, &valid, params) {
+        match plan_pick_with(robot, &problem, task, &valid, params) {
             Ok((steps, final_q, approach_seconds)) => {
                 times.approach = approach_seconds;
                 times.total = t0.elapsed().as_secs_f64();
@@ -595,48 +595,139 @@ fn drop_palms(
     Ok(out)
 }
 
-#[allow(clippy::type_complexity)]
-fn plan_pick_with(
-    robot: &Robot,
-    problem: &GraspProblem,
-    scene: &PlanningScene,
-    task: &PickTask,
+/// The steps of a plan as it is built, each motion timed as it is added.
+#[derive(Clone)]
+struct Steps<'r> {
+    robot: &'r Robot,
+    params: &'r MotionParams,
+    list: Vec<PlanStep>,
+}
+
+impl<'r> Steps<'r> {
+    fn new(robot: &'r Robot, params: &'r MotionParams) -> Self {
+        Steps {
+            robot,
+            params,
+            list: Vec::new(),
+        }
+    }
+
+    fn motion(&mut self, label: &str, motion: &Motion) -> Result<()> {
+        let trajectory = timed(self.robot, motion, self.params)?;
+        self.list.push(PlanStep::Trajectory {
+            label: label.into(),
+            trajectory,
+        });
+        Ok(())
+    }
+
+    fn open(&mut self, hand: &str, motion: &Motion) -> Result<()> {
+        let trajectory = timed(self.robot, motion, self.params)?;
+        self.list.push(PlanStep::OpenHand {
+            hand: hand.into(),
+            trajectory,
+        });
+        Ok(())
+    }
+
+    fn close(&mut self, hand: &str, motion: &Motion) -> Result<()> {
+        let trajectory = timed(self.robot, motion, self.params)?;
+        self.list.push(PlanStep::CloseHand {
+            hand: hand.into(),
+            trajectory,
+        });
+        Ok(())
+    }
+
+    fn attach(&mut self, hand: &str, object: &str) {
+        self.list.push(PlanStep::Attach {
+            hand: hand.into(),
+            object: object.into(),
+        });
+    }
+
+    fn detach(&mut self, hand: &str, object: &str) {
+        self.list.push(PlanStep::Detach {
+            hand: hand.into(),
+            object: object.into(),
+        });
+    }
+}
+
+/// One hand's part of a plan: its grasp problem (hand, chain, scene) and the grasp by which
+/// it holds the object.
+struct Grip<'p, 'a> {
+    problem: &'p GraspProblem<'a>,
+    grasp: &'a Grasp,
+    object: &'p str,
+}
+
+impl<'a> Grip<'_, 'a> {
+    /// The object held by this hand, resting on (touching) `may_touch`.
+    fn held(&self, may_touch: Vec<usize>) -> HeldObject {
+        HeldObject {
+            hand: self.problem.hand.clone(),
+            shape: self.problem.scene.target.shape.clone(),
+            in_palm: self.grasp.hand_pose.inverse(),
+            may_touch,
+            touch_links: Vec::new(),
+        }
+    }
+
+    /// The world with the object in this hand, touching nothing.
+    fn holding_world(&self) -> World<'a> {
+        let mut w = World::new(self.problem.robot, &self.problem.scene.obstacles);
+        w.held = Some(self.held(Vec::new()));
+        w
+    }
+
+    fn hand_links(&self) -> Vec<usize> {
+        self.problem
+            .robot
+            .hand(&self.problem.hand)
+            .map(|h| h.links.clone())
+            .unwrap_or_default()
+    }
+}
+
+/// The object lifted in the hand: the configuration and how long the approach took to plan.
+struct Lifted {
+    q: Vec<f64>,
+    approach_seconds: f64,
+}
+
+/// Steps 1–4 of a pick up to the lift: open the hand, approach, move in, close, attach, lift.
+fn pick_up(
+    steps: &mut Steps,
+    grip: &Grip,
     valid: &ValidGrasp,
+    start: &[f64],
     params: &PlannerParams,
-) -> Result<(Vec<PlanStep>, Vec<f64>, f64)> {
-    let m = &params.motion;
-    let grasp = &problem.set.grasps[valid.index];
-    let hand_dofs = problem.hand_dofs.clone();
+) -> Result<Lifted> {
+    let (problem, grasp, m) = (grip.problem, grip.grasp, &params.motion);
     let arm = chain_dofs(problem)?;
     let t = Instant::now();
     let reach = plan_reach(problem, valid, params)?;
     let approach_seconds = t.elapsed().as_secs_f64();
-    let mut steps = Vec::new();
-    let start_open = problem.with_hand(task.start, &grasp.preshape_joints);
+    let start_open = problem.with_hand(start, &grasp.preshape_joints);
     let world = problem.world();
-    let open_motion = straight(
+    let hand_dofs = &problem.hand_dofs;
+    let open = straight(
         &world,
-        &hand_dofs,
-        task.start,
+        hand_dofs,
+        start,
         &start_open,
         "opening the hand",
         &m.rrt,
     )?;
-    steps.push(PlanStep::OpenHand {
-        hand: problem.hand.clone(),
-        trajectory: timed(robot, &open_motion, m)?,
-    });
-    steps.push(PlanStep::Trajectory {
-        label: "approach".into(),
-        trajectory: timed(
-            robot,
-            &Motion {
-                dofs: arm.clone(),
-                waypoints: reach.approach.clone(),
-            },
-            m,
-        )?,
-    });
+    steps.open(&problem.hand, &open)?;
+    steps.motion(
+        "approach",
+        &Motion {
+            dofs: arm.clone(),
+            waypoints: reach.approach.clone(),
+        },
+    )?;
     let move_in = straight(
         &world,
         &arm,
@@ -645,62 +736,99 @@ fn plan_pick_with(
         "moving in",
         &m.rrt,
     )?;
-    steps.push(PlanStep::Trajectory {
-        label: "move in".into(),
-        trajectory: timed(robot, &move_in, m)?,
-    });
+    steps.motion("move in", &move_in)?;
     let close = straight(
         &world,
-        &hand_dofs,
+        hand_dofs,
         &valid.q_open,
         &valid.q_closed,
         "closing the hand",
         &m.rrt,
     )?;
-    steps.push(PlanStep::CloseHand {
-        hand: problem.hand.clone(),
-        trajectory: timed(robot, &close, m)?,
-    });
-    steps.push(PlanStep::Attach {
-        hand: problem.hand.clone(),
-        object: task.object.to_string(),
-    });
+    steps.close(&problem.hand, &close)?;
+    steps.attach(&problem.hand, grip.object);
     // Holding it: the object moves with the palm and may touch what it stands on.
+    let scene = problem.scene;
     let support = scene.support_below(&(scene.target_pose * nalgebra::Point3::new(0.0, 0.0, 1e-3)));
-    let mut held_world = World::new(robot, &scene.obstacles);
-    held_world.held = Some(HeldObject {
-        hand: problem.hand.clone(),
-        shape: scene.target.shape.clone(),
-        in_palm: grasp.hand_pose.inverse(),
-        may_touch: support.into_iter().collect(),
-    });
+    let mut lift_world = grip.holding_world();
+    lift_world.held = Some(grip.held(support.into_iter().collect()));
     let lifted_palm = moved(&valid.palm, Vector3::z() * m.lift_height);
     let q_lift = palm_ik(
         problem,
-        &held_world,
+        &lift_world,
         &lifted_palm,
         &valid.q_closed,
         &params.validation.ik,
         "the lift pose",
     )?;
     let lift = straight(
-        &held_world,
+        &lift_world,
         &arm,
         &valid.q_closed,
         &q_lift,
         "lifting",
         &m.rrt,
     )?;
-    steps.push(PlanStep::Trajectory {
-        label: "lift".into(),
-        trajectory: timed(robot, &lift, m)?,
-    });
-    // Carrying it, it touches nothing.
-    let mut carry_world = held_world.clone();
-    if let Some(h) = carry_world.held.as_mut() {
-        h.may_touch.clear();
+    steps.motion("lift", &lift)?;
+    Ok(Lifted {
+        q: q_lift,
+        approach_seconds,
+    })
+}
+
+/// A straight retreat to the first of `palms` the arm reaches: the goal checked in `clear`
+/// (touching nothing), the motion in `touching` (the hand may touch what it let go of as it
+/// leaves).
+fn retreat(
+    problem: &GraspProblem,
+    clear: &World,
+    touching: &World,
+    q_from: &[f64],
+    palms: &[Pose],
+    params: &PlannerParams,
+) -> Result<Motion> {
+    let arm = chain_dofs(problem)?;
+    let mut last_error = None;
+    for palm in palms {
+        match palm_ik(
+            problem,
+            clear,
+            palm,
+            q_from,
+            &params.validation.ik,
+            "the retreat pose",
+        )
+        .and_then(|q| straight(touching, &arm, q_from, &q, "retreating", &params.motion.rrt))
+        {
+            Ok(motion) => return Ok(motion),
+            Err(e) => last_error = Some(e),
+        }
     }
-    let (q_release, set_down) = match &task.destination {
+    Err(last_error.unwrap_or_else(|| Error::Unreachable("the retreat pose".into())))
+}
+
+/// The end configuration of a motion: `from` with the motion's last waypoint.
+fn end_of(from: &[f64], motion: &Motion) -> Vec<f64> {
+    match motion.waypoints.last() {
+        Some(last) => with_dofs(from, &motion.dofs, last),
+        None => from.to_vec(),
+    }
+}
+
+/// Steps 4–5 of a pick from the object held at `q_from`: carry it to `destination`, set it
+/// down or drop it, release it and retreat. Returns the final configuration.
+fn deliver(
+    steps: &mut Steps,
+    grip: &Grip,
+    q_from: &[f64],
+    destination: &Destination,
+    params: &PlannerParams,
+) -> Result<Vec<f64>> {
+    let (problem, grasp, m) = (grip.problem, grip.grasp, &params.motion);
+    let (robot, scene) = (problem.robot, problem.scene);
+    let arm = chain_dofs(problem)?;
+    let carry_world = grip.holding_world();
+    let (q_release, set_down) = match destination {
         Destination::Drop { container } => {
             let palms = drop_palms(
                 scene,
@@ -716,7 +844,7 @@ fn plan_pick_with(
                     problem,
                     &carry_world,
                     p,
-                    &q_lift,
+                    q_from,
                     &params.validation.ik,
                     "above the container",
                 ) {
@@ -740,15 +868,14 @@ fn plan_pick_with(
                 problem,
                 &carry_world,
                 &above,
-                &q_lift,
+                q_from,
                 &params.validation.ik,
                 "above the place pose",
             )?;
+            // Set down, it may touch what it will stand on.
             let support = scene.support_below(&(place * nalgebra::Point3::new(0.0, 0.0, 1e-3)));
-            let mut down_world = held_world.clone();
-            if let Some(h) = down_world.held.as_mut() {
-                h.may_touch = support.into_iter().collect();
-            }
+            let mut down_world = grip.holding_world();
+            down_world.held = Some(grip.held(support.into_iter().collect()));
             let q_place = palm_ik(
                 problem,
                 &down_world,
@@ -768,17 +895,11 @@ fn plan_pick_with(
             (q_above, Some((down, q_place, place)))
         }
     };
-    let (carry, _) = connect(&carry_world, &arm, &q_lift, &q_release, &m.rrt)?;
-    steps.push(PlanStep::Trajectory {
-        label: "carry".into(),
-        trajectory: timed(robot, &carry, m)?,
-    });
+    let (carry, _) = connect(&carry_world, &arm, q_from, &q_release, &m.rrt)?;
+    steps.motion("carry", &carry)?;
     let (q_at_release, object_after) = match set_down {
         Some((down, q_place, place)) => {
-            steps.push(PlanStep::Trajectory {
-                label: "set down".into(),
-                trajectory: timed(robot, &down, m)?,
-            });
+            steps.motion("set down", &down)?;
             (q_place, Some(place))
         }
         None => (q_release, None),
@@ -788,24 +909,18 @@ fn plan_pick_with(
     let mut after = World::new(robot, &scene.obstacles);
     if let Some(place) = object_after {
         after.target = Some((scene.target.shape.clone(), place));
-        after.target_touch_links = world.target_touch_links.clone();
+        after.target_touch_links = grip.hand_links();
     }
     let open = straight(
         &after,
-        &hand_dofs,
+        &problem.hand_dofs,
         &q_at_release,
         &q_opened,
         "releasing",
         &m.rrt,
     )?;
-    steps.push(PlanStep::OpenHand {
-        hand: problem.hand.clone(),
-        trajectory: timed(robot, &open, m)?,
-    });
-    steps.push(PlanStep::Detach {
-        hand: problem.hand.clone(),
-        object: task.object.to_string(),
-    });
+    steps.open(&problem.hand, &open)?;
+    steps.detach(&problem.hand, grip.object);
     let palm_now = robot.palm_pose(&problem.hand, &q_opened)?;
     // Retreat: back along −P_d, up, or towards the robot, whichever the arm reaches freely.
     let shift = |v: Vector3<f64>| moved(&palm_now, v * m.pregrasp_distance);
@@ -815,39 +930,29 @@ fn plan_pick_with(
     }
     candidates.push(shift(Vector3::z()));
     candidates.push(shift(-Vector3::x()));
-    let mut retreat_world = after.clone();
-    retreat_world.target_touch_links.clear();
-    let mut found = None;
-    let mut last_error = None;
-    for palm in &candidates {
-        match palm_ik(
-            problem,
-            &retreat_world,
-            palm,
-            &q_opened,
-            &params.validation.ik,
-            "the retreat pose",
-        )
-        .and_then(|q| straight(&after, &arm, &q_opened, &q, "retreating", &m.rrt).map(|s| (q, s)))
-        {
-            Ok(r) => {
-                found = Some(r);
-                break;
-            }
-            Err(e) => last_error = Some(e),
-        }
-    }
-    let (q_retreat, retreat) = match found {
-        Some(r) => r,
-        None => {
-            return Err(last_error.unwrap_or_else(|| Error::Unreachable("the retreat pose".into())))
-        }
+    let mut clear = after.clone();
+    clear.target_touch_links.clear();
+    let back = retreat(problem, &clear, &after, &q_opened, &candidates, params)?;
+    steps.motion("retreat", &back)?;
+    Ok(end_of(&q_opened, &back))
+}
+
+fn plan_pick_with(
+    robot: &Robot,
+    problem: &GraspProblem,
+    task: &PickTask,
+    valid: &ValidGrasp,
+    params: &PlannerParams,
+) -> Result<(Vec<PlanStep>, Vec<f64>, f64)> {
+    let grip = Grip {
+        problem,
+        grasp: &problem.set.grasps[valid.index],
+        object: task.object,
     };
-    steps.push(PlanStep::Trajectory {
-        label: "retreat".into(),
-        trajectory: timed(robot, &retreat, m)?,
-    });
-    Ok((steps, q_retreat, approach_seconds))
+    let mut steps = Steps::new(robot, &params.motion);
+    let lifted = pick_up(&mut steps, &grip, valid, task.start, params)?;
+    let q_end = deliver(&mut steps, &grip, &lifted.q, &task.destination, params)?;
+    Ok((steps.list, q_end, lifted.approach_seconds))
 }
 
 /// Plans a move of `chain`'s joints from `start` to the named pose (e.g. "home"), among the

@@ -93,6 +93,9 @@ pub struct GraspProblem<'a> {
     pub start: Vec<f64>,
     /// The hand's actuated joints, in the order of the set's finger joints.
     pub hand_dofs: Vec<usize>,
+    /// Links besides this hand's that may touch the target: the other hand's, holding it
+    /// during a hand-over. Empty normally.
+    pub holding_links: Vec<usize>,
 }
 
 impl<'a> GraspProblem<'a> {
@@ -128,6 +131,7 @@ impl<'a> GraspProblem<'a> {
             scene,
             start: start.to_vec(),
             hand_dofs: dofs,
+            holding_links: Vec::new(),
         })
     }
 
@@ -155,6 +159,7 @@ impl<'a> GraspProblem<'a> {
             .hand(&self.hand)
             .map(|h| h.links.clone())
             .unwrap_or_default();
+        w.target_touch_links.extend(&self.holding_links);
         w
     }
 

@@ -18,6 +18,9 @@ pub struct HeldObject {
     /// Obstacle bodies the held object may touch (what it rests on while it is lifted or set
     /// down).
     pub may_touch: Vec<usize>,
+    /// Links besides the holding hand's that may touch it: the other hand's, while it takes
+    /// the object over or lets it go in a hand-over.
+    pub touch_links: Vec<usize>,
 }
 
 /// The robot among obstacles, with an optional free target object and an optional held one.
@@ -108,7 +111,7 @@ impl<'a> World<'a> {
             }
             for (l, s) in shapes.iter().enumerate() {
                 let Some(s) = s else { continue };
-                if hand.links.contains(&l) {
+                if hand.links.contains(&l) || h.touch_links.contains(&l) {
                     continue;
                 }
                 if query::intersection_test(&poses[l], s.as_ref(), &pose, h.shape.as_ref())
