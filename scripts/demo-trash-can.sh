@@ -1,77 +1,15 @@
-# The trash-can demo, sourced by scripts/demo after the logger and lcmtool echo are running
-# (uses its RUN, URL, LCMTOOL, out, LOG, scenario, pids, say and elapsed).
-BIN=$BIN_DIR
-say "$(elapsed)  starting sim_bridge (plays $scenario at 100 Hz), executor (500 Hz), planner"
-"${RUN[@]}" "$BIN/sim_bridge" play "$scenario" --lcm-url "$URL" >"$out/sim_bridge.out" 2>"$out/sim_bridge.err" &
-pids+=($!)
-"${RUN[@]}" "$BIN/executor" serve --lcm-url "$URL" --robot hrp2 >"$out/executor.out" 2>"$out/executor.err" &
-pids+=($!)
-"${RUN[@]}" "$BIN/planner" serve --lcm-url "$URL" --robot hrp2 >"$out/planner.out" 2>"$out/planner.err" &
-pids+=($!)
-
-# wait_for PYTHON_CONDITION TIMEOUT_S: until a line of echo.jsonl (as `m`, with `ch`) matches.
-wait_for() {
-  python3 - "$out/echo.jsonl" "$1" "$2" <<'PY'
-import json, sys, time
-path, cond, timeout = sys.argv[1], sys.argv[2], float(sys.argv[3])
-end = time.time() + timeout
-seen = 0
-while time.time() < end:
-    lines = open(path).read().splitlines()
-    for line in lines[seen:]:
-        try:
-            e = json.loads(line)
-        except ValueError:
-            continue
-        ch, m = e.get("channel"), e.get("msg") or {}
-        if eval(cond):
-            print(json.dumps(m))
-            sys.exit(0)
-    seen = len(lines)
-    time.sleep(0.05)
-sys.exit(1)
-PY
-}
-
-if ! wait_for 'ch == "PLANNER_STATUS" and m["state"] == 2' 60 >/dev/null; then
-  echo "scripts/demo: the planner did not become ready (see $out/planner.err)" >&2; exit 1
-fi
-if ! wait_for 'ch == "ROBOT_STATE"' 10 >/dev/null || ! wait_for 'ch == "MOCAP_SCENE"' 10 >/dev/null; then
-  echo "scripts/demo: no robot state or scene (see $out/executor.err, $out/sim_bridge.err)" >&2; exit 1
-fi
-say "$(elapsed)  planner ready; robot state and scene frames arriving"
-
+# The trash-can demo, sourced by scripts/demo after scripts/demo-stack.sh: objects 1 and 2
+# are picked in turn and dropped into the trash can, then the log is judged.
 task_id=0
 for object in object1 object2; do
   task_id=$((task_id + 1))
-  say "$(elapsed)  TASK_REQUEST <- task $task_id: drop $object into the trash can"
-  "${RUN[@]}" "$LCMTOOL" pub --lcm-url "$URL" TASK_REQUEST task_request_t \
-    "{\"task_id\":$task_id,\"task\":1,\"object\":\"$object\",\"container\":\"trash_can\",\"hand\":\"right\"}"
-  if ! answer=$(wait_for "(ch == 'PLAN' and m['task_id'] == $task_id) or (ch == 'PLANNER_STATUS' and m['state'] == 4 and m['task_id'] == $task_id)" 30); then
-    echo "scripts/demo: no answer to task $task_id" >&2; exit 1
-  fi
-  plan_id=$(python3 -c "import json,sys; m=json.loads(sys.argv[1]); print(m.get('plan_id', 0) if 'steps' in m else 0)" "$answer")
-  if [[ $plan_id == 0 ]]; then
-    echo "scripts/demo: task $task_id failed: $(python3 -c "import json,sys; print(json.loads(sys.argv[1])['reason'])" "$answer")" >&2; exit 1
-  fi
-  say "$(elapsed)  PLAN -> plan $plan_id: $(python3 -c "import json,sys; print(', '.join(s['label'] for s in json.loads(sys.argv[1])['steps']))" "$answer")"
-  if ! done_msg=$(wait_for "ch == 'EXECUTOR_STATUS' and m['plan_id'] == $plan_id and m['state'] in (2, 3, 4, 5)" 120); then
-    echo "scripts/demo: the executor did not finish plan $plan_id" >&2; exit 1
-  fi
-  state=$(python3 -c "import json,sys; m=json.loads(sys.argv[1]); print(m['state'], m['reason'])" "$done_msg")
-  if [[ ${state%% *} != 2 ]]; then
-    echo "scripts/demo: plan $plan_id was not completed: state $state" >&2; exit 1
-  fi
-  say "$(elapsed)  EXECUTOR_STATUS -> plan $plan_id done"
+  run_task $task_id \
+    "{\"task_id\":$task_id,\"task\":1,\"object\":\"$object\",\"container\":\"trash_can\",\"hand\":\"right\"}" \
+    "drop $object into the trash can"
   sleep 1  # the dropped object falls
 done
 sleep 0.5
-for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-wait 2>/dev/null || true
-pids=()
-
-"$LCMTOOL" log2json "$LOG" >"$out/log.jsonl"
-say "recorded $LOG; decoded with lcmtool log2json into $out/log.jsonl"
+stop_stack
 python3 scripts/judge_trash_can.py "$out/log.jsonl" "$scenario" >"$out/summary.txt" && judged=0 || judged=$?
 cat "$out/summary.txt"
 if ((judged != 0)); then exit 1; fi

@@ -124,10 +124,19 @@ enum Command {
         /// Container to drop into (pick-and-drop).
         #[arg(long)]
         container: Option<String>,
-        /// Place pose x,y,z[,yaw_deg] (world frame; pick-and-place): the object upright at
-        /// that position, turned by yaw.
+        /// Place pose x,y,z[,yaw_deg] (world frame; pick-and-place, hand-over): the object
+        /// upright at that position, turned by yaw.
         #[arg(long, value_delimiter = ',')]
         place: Vec<f64>,
+        /// The object upside down at the place pose (half a turn about x, then the yaw).
+        #[arg(long)]
+        upside_down: bool,
+        /// The hand that takes the object over (hand-over).
+        #[arg(long)]
+        to_hand: Option<String>,
+        /// The chain that moves the taking hand (default: the configuration's).
+        #[arg(long)]
+        to_chain: Option<String>,
         /// Named pose (go-to).
         #[arg(long, default_value = "home")]
         pose: String,
@@ -257,6 +266,9 @@ enum TaskKind {
     PickAndPlace,
     /// Move the hand's chain to the named pose `--pose`.
     GoTo,
+    /// Pick the object with `--hand`, hand it over to `--to-hand`, which sets it down at
+    /// `--place` (the paper's regrasp task).
+    HandOver,
 }
 
 #[derive(Subcommand, Debug)]
@@ -410,9 +422,24 @@ fn run(cli: Cli) -> planner::Result<()> {
             task,
             container,
             place,
+            upside_down,
+            to_hand,
+            to_chain,
             pose,
             verbose,
-        } => plan_command(&problem, task, container, &place, &pose, verbose),
+        } => plan_command(
+            &problem,
+            task,
+            &PlanTarget {
+                container,
+                place,
+                upside_down,
+                to_hand,
+                to_chain,
+            },
+            &pose,
+            verbose,
+        ),
         Command::RenderScores { problem, out } => render_scores(&problem, &out),
         Command::Benchmark {
             robot,
@@ -598,7 +625,8 @@ fn show(file: &std::path::Path, as_json: bool, limit: Option<usize>) -> planner:
 
 use planner::config::{load_grasp_set, BenchmarkSection, Config};
 use planner::scene::{PlanningScene, Scene};
-use planner::task_plan::{Destination, PickTask};
+use planner::task_plan::{Destination, HandOverTask, HandUse, PickTask};
+use std::f64::consts::PI;
 
 fn benchmark_section<'a>(cfg: &'a Config, robot: &str) -> planner::Result<&'a BenchmarkSection> {
     cfg.benchmark.get(robot).ok_or_else(|| {
@@ -744,11 +772,44 @@ fn rank_command(p: &ProblemArgs, as_json: bool, limit: Option<usize>) -> planner
     Ok(())
 }
 
+/// Where `planner plan` takes the object, and with which hands.
+struct PlanTarget {
+    container: Option<String>,
+    place: Vec<f64>,
+    upside_down: bool,
+    to_hand: Option<String>,
+    to_chain: Option<String>,
+}
+
+impl PlanTarget {
+    /// The `--place` pose (world frame), checked.
+    fn place_pose(&self, task: &str) -> planner::Result<robots::Pose> {
+        let place = &self.place;
+        if !(place.len() == 3 || place.len() == 4) {
+            return Err(planner::Error::InvalidInput(format!(
+                "{task} needs --place x,y,z[,yaw_deg]"
+            )));
+        }
+        let yaw = place.get(3).copied().unwrap_or(0.0).to_radians();
+        let mut rotation =
+            nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw);
+        if self.upside_down {
+            rotation *= nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), PI);
+        }
+        let pose = robots::Pose::from_parts(
+            nalgebra::Translation3::new(place[0], place[1], place[2]),
+            rotation,
+        );
+        let (pp, po) = (pose.translation.vector, pose.rotation.quaternion());
+        planner::scene::pose_from_parts(&[pp.x, pp.y, pp.z], &[po.w, po.i, po.j, po.k])
+            .map_err(planner::Error::InvalidInput)
+    }
+}
+
 fn plan_command(
     p: &ProblemArgs,
     task: TaskKind,
-    container: Option<String>,
-    place: &[f64],
+    target: &PlanTarget,
     pose: &str,
     verbose: bool,
 ) -> planner::Result<()> {
@@ -769,25 +830,14 @@ fn plan_command(
         TaskKind::PickAndDrop | TaskKind::PickAndPlace => {
             let destination = if task == TaskKind::PickAndDrop {
                 Destination::Drop {
-                    container: container.ok_or_else(|| {
+                    container: target.container.clone().ok_or_else(|| {
                         planner::Error::InvalidInput("pick-and-drop needs --container".into())
                     })?,
                 }
             } else {
-                if !(place.len() == 3 || place.len() == 4) {
-                    return Err(planner::Error::InvalidInput(
-                        "pick-and-place needs --place x,y,z[,yaw_deg]".into(),
-                    ));
+                Destination::Place {
+                    pose: target.place_pose("pick-and-place")?,
                 }
-                let yaw = place.get(3).copied().unwrap_or(0.0).to_radians();
-                let pose = robots::Pose::from_parts(
-                    nalgebra::Translation3::new(place[0], place[1], place[2]),
-                    nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), yaw),
-                );
-                let (pp, po) = (pose.translation.vector, pose.rotation.quaternion());
-                planner::scene::pose_from_parts(&[pp.x, pp.y, pp.z], &[po.w, po.i, po.j, po.k])
-                    .map_err(planner::Error::InvalidInput)?;
-                Destination::Place { pose }
             };
             let task = PickTask {
                 scene: &l.scene,
@@ -799,6 +849,44 @@ fn plan_command(
                 start: &l.start,
             };
             planner::task_plan::plan_pick(&l.robot, &task, &l.cfg.params)?
+        }
+        TaskKind::HandOver => {
+            let to_hand = target
+                .to_hand
+                .as_deref()
+                .ok_or_else(|| planner::Error::InvalidInput("hand-over needs --to-hand".into()))?;
+            let model = &l.scene.body(&p.object)?.model;
+            let to_set = load_grasp_set(&p.setup.grasps, &p.robot, to_hand, model)?;
+            let to_chain = target
+                .to_chain
+                .as_deref()
+                .or_else(|| l.cfg.chain_for(&p.robot, to_hand));
+            let hand_over_point = l.cfg.hand_over_point(&p.robot).ok_or_else(|| {
+                planner::Error::InvalidInput(format!(
+                    "the configuration has no hand_over_point for {}",
+                    p.robot
+                ))
+            })?;
+            let task = HandOverTask {
+                scene: &l.scene,
+                object: &p.object,
+                giver: HandUse {
+                    hand: &p.hand,
+                    chain: l.chain.as_deref(),
+                    set: &l.set,
+                },
+                taker: HandUse {
+                    hand: to_hand,
+                    chain: to_chain,
+                    set: &to_set,
+                },
+                hand_over_point,
+                destination: Destination::Place {
+                    pose: target.place_pose("hand-over")?,
+                },
+                start: &l.start,
+            };
+            planner::task_plan::plan_hand_over(&l.robot, &task, &l.cfg.params)?
         }
     };
     if verbose {

@@ -102,7 +102,10 @@ pub fn scene_of(m: &lcmtypes::grasp::MocapScene) -> planner::Result<Scene> {
             .map_err(|r| planner::Error::InvalidInput(format!("scene body '{}': {r}", b.name)))?;
         bodies.push(SceneBody::new(&b.name, kind, &b.model, &pose));
     }
-    let scene = Scene { bodies };
+    let scene = Scene {
+        bodies,
+        place_target: None,
+    };
     scene.check()?;
     Ok(scene)
 }

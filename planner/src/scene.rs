@@ -109,6 +109,31 @@ pub struct Scene {
     /// The bodies, in any order; names are unique.
     #[serde(default)]
     pub bodies: Vec<SceneBody>,
+    /// Where a place task of this scenario is to put its object (the regrasp demo's target
+    /// rectangle); not part of what motion capture sees.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub place_target: Option<PlaceTarget>,
+}
+
+/// A target rectangle on a surface and the pose an object is to be placed at inside it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaceTarget {
+    /// The object's place pose: position, metres, world frame (the rectangle's centre below).
+    pub position: [f64; 3],
+    /// The object's place orientation, unit quaternion (w, x, y, z).
+    pub orientation: [f64; 4],
+    /// Half the rectangle's size along world x and y, metres: the object's frame must end
+    /// within it.
+    pub half_size: [f64; 2],
+}
+
+impl PlaceTarget {
+    /// The place pose; an error for non-finite values or a quaternion that is not unit.
+    pub fn pose(&self) -> Result<Pose> {
+        pose_from_parts(&self.position, &self.orientation)
+            .map_err(|reason| Error::InvalidInput(format!("place_target: {reason}")))
+    }
 }
 
 impl Scene {
@@ -157,6 +182,15 @@ impl Scene {
                 )));
             }
             b.pose()?;
+        }
+        if let Some(t) = &self.place_target {
+            t.pose()?;
+            if !t.half_size.iter().all(|h| h.is_finite() && *h > 0.0) {
+                return Err(Error::InvalidInput(format!(
+                    "scene: place_target half_size {:?} must be positive",
+                    t.half_size
+                )));
+            }
         }
         if self
             .bodies

@@ -134,6 +134,7 @@ pub fn random_scene(params: &RandomSceneParams, target: &str, seed: u64) -> Resu
             &params.robot,
             &Pose::identity(),
         )],
+        place_target: None,
     };
     if let Some((model, _)) = &table {
         scene

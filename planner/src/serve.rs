@@ -11,7 +11,7 @@ use lcm::Lcm;
 use lcmtypes::channels;
 use lcmtypes::grasp::{MocapScene, PlannerStatus, RobotState, TaskRequest};
 use planner::config::{load_grasp_set, Config};
-use planner::task_plan::{Destination, PickTask, TaskPlan};
+use planner::task_plan::{Destination, HandOverTask, HandUse, PickTask, TaskPlan};
 use planner::{Error, GraspSet};
 
 use crate::messages;
@@ -293,9 +293,54 @@ fn plan_task(
             };
             planner::task_plan::plan_pick(robot, &pick, &cfg.params)
         }
-        TaskRequest::TASK_HAND_OVER => Err(Error::InvalidInput(
-            "hand-over tasks are not supported yet".into(),
-        )),
+        TaskRequest::TASK_HAND_OVER => {
+            let model = scene.body(&task.object)?.model.clone();
+            // The receiving hand: the one named, else the first other hand.
+            let to_hand = if task.to_hand.is_empty() {
+                robot
+                    .hands
+                    .iter()
+                    .find(|h| h.name != hand)
+                    .map(|h| h.name.clone())
+                    .ok_or_else(|| {
+                        Error::InvalidInput("a hand-over needs a robot with two hands".into())
+                    })?
+            } else {
+                robot.hand(&task.to_hand)?.name.clone()
+            };
+            let set_of = |h: &str| {
+                sets.get(&(h.to_string(), model.clone())).ok_or_else(|| {
+                    Error::InvalidInput(format!("no grasp set of hand {h} for {model}"))
+                })
+            };
+            let hand_over_point = cfg.hand_over_point(robot.name()).ok_or_else(|| {
+                Error::InvalidInput(format!(
+                    "the configuration has no hand_over_point for {}",
+                    robot.name()
+                ))
+            })?;
+            let hand_over = HandOverTask {
+                scene: &scene,
+                object: &task.object,
+                giver: HandUse {
+                    hand: &hand,
+                    chain,
+                    set: set_of(&hand)?,
+                },
+                taker: HandUse {
+                    hand: &to_hand,
+                    chain: cfg.chain_for(robot.name(), &to_hand),
+                    set: set_of(&to_hand)?,
+                },
+                hand_over_point,
+                destination: Destination::Place {
+                    pose: messages::pose_of(&task.place_pose)
+                        .map_err(|r| Error::InvalidInput(format!("place pose: {r}")))?,
+                },
+                start: &start,
+            };
+            planner::task_plan::plan_hand_over(robot, &hand_over, &cfg.params)
+        }
         other => Err(Error::InvalidInput(format!("unknown task kind {other}"))),
     }
 }

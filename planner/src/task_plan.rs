@@ -955,6 +955,458 @@ fn plan_pick_with(
     Ok((steps.list, q_end, lifted.approach_seconds))
 }
 
+/// One hand's use in a task: the hand, the chain that moves it, its grasp set for the object.
+#[derive(Debug, Clone, Copy)]
+pub struct HandUse<'a> {
+    /// The hand.
+    pub hand: &'a str,
+    /// The chain that moves it to and from the table (`None`: the hand's own).
+    pub chain: Option<&'a str>,
+    /// The hand's grasp set for the object.
+    pub set: &'a GraspSet,
+}
+
+/// A hand-over (the paper's regrasp task): the giving hand picks the object and holds it up
+/// at the hand-over point, the taking hand grasps it there, the giving hand lets go and
+/// returns to where it started, and the taking hand takes the object to `destination`.
+#[derive(Debug, Clone)]
+pub struct HandOverTask<'a> {
+    /// The scene, world frame.
+    pub scene: &'a Scene,
+    /// The object (a body of the scene).
+    pub object: &'a str,
+    /// The hand that picks it.
+    pub giver: HandUse<'a>,
+    /// The hand that takes it over.
+    pub taker: HandUse<'a>,
+    /// Where the hands meet, robot frame: the object's centre is held there.
+    pub hand_over_point: nalgebra::Point3<f64>,
+    /// Where the taking hand puts the object.
+    pub destination: Destination,
+    /// The robot's current configuration.
+    pub start: &'a [f64],
+}
+
+/// Candidate object poses at the hand-over, robot frame: the object's centre at `point`, its
+/// orientation the one it was picked in, tilted by a quarter or half turn (or not) and turned
+/// about the vertical.
+fn hand_over_poses(scene: &PlanningScene, point: &nalgebra::Point3<f64>) -> Vec<Pose> {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let centre = scene.target.shape.compute_local_aabb().center();
+    let tilts = [
+        UnitQuaternion::identity(),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -FRAC_PI_2),
+        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2),
+        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -FRAC_PI_2),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI),
+    ];
+    let mut out = Vec::new();
+    for tilt in tilts {
+        for k in 0..4 {
+            let yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), k as f64 * FRAC_PI_2);
+            let rotation = yaw * tilt * scene.target_pose.rotation;
+            let at = point.coords - rotation * centre.coords;
+            out.push(Pose::from_parts(Translation3::from(at), rotation));
+        }
+    }
+    out
+}
+
+/// How well a grasp's approach at `object_pose` points along `towards` (1: exactly).
+fn facing(object_pose: &Pose, grasp: &Grasp, towards: &Vector3<f64>) -> f64 {
+    ((object_pose * grasp.hand_pose).rotation * Vector3::z()).dot(towards)
+}
+
+/// Hand-over grasp pairs tried for each grasp of the giving hand before the next one.
+const HAND_OVER_TRIES: usize = 8;
+
+/// Plans a hand-over; see [`HandOverTask`]. The giving hand's grasps are taken in rank order
+/// as in [`plan_pick`]; for each, the hand-over poses with the giving palm facing the taking
+/// hand come first, and the taking hand's grasps are those valid at the destination too
+/// (so that it can put the object down as it holds it), facing the giving hand first.
+pub fn plan_hand_over(
+    robot: &Robot,
+    task: &HandOverTask,
+    params: &PlannerParams,
+) -> Result<TaskPlan> {
+    let t0 = Instant::now();
+    let (giver, taker) = (&task.giver, &task.taker);
+    let giver_hand = robot.hand(giver.hand)?;
+    let taker_hand = robot.hand(taker.hand)?;
+    if giver_hand.name == taker_hand.name {
+        return Err(Error::InvalidInput(format!(
+            "a hand-over needs two hands; both are '{}'",
+            giver.hand
+        )));
+    }
+    // At the hand-over each hand moves on its own chain: the giving hand must hold still
+    // while the taking one closes, and the other way round.
+    let giver_own = robot.chain(&giver_hand.chain)?;
+    let taker_own = robot.chain(&taker_hand.chain)?;
+    if giver_own.dofs.iter().any(|d| taker_own.dofs.contains(d)) {
+        return Err(Error::InvalidInput(format!(
+            "hands {} and {} share joints in their chains ({}, {}); a hand-over needs two arms \
+             that move independently",
+            giver.hand, taker.hand, giver_hand.chain, taker_hand.chain
+        )));
+    }
+    let scene = PlanningScene::new(task.scene, task.object)?;
+    let problem = GraspProblem::new(
+        robot,
+        giver.hand,
+        giver.chain,
+        giver.set,
+        &scene,
+        task.start,
+    )?;
+    if let Some(r) = problem.world().collision(task.start) {
+        return Err(Error::StartInvalid(format!(
+            "the robot's current configuration collides: {r}"
+        )));
+    }
+    // The taking hand's grasps that can put the object down at a place pose (with the giving
+    // arm back where it started); every grasp for a drop.
+    let place_ok: Vec<usize> = match &task.destination {
+        Destination::Place { pose } => {
+            let placed = scene.with_target_pose(scene.robot_base.inverse() * pose);
+            let at_place = GraspProblem::new(
+                robot,
+                taker.hand,
+                taker.chain,
+                taker.set,
+                &placed,
+                task.start,
+            )?;
+            let mut ok = Vec::new();
+            for i in 0..taker.set.len() {
+                if at_place.validate(i, &params.validation)?.is_ok() {
+                    ok.push(i);
+                }
+            }
+            if ok.is_empty() {
+                return Err(Error::NoValidGrasp(format!(
+                    "none of the {} grasps of hand {} can put {} down at the place pose",
+                    taker.set.len(),
+                    taker.hand,
+                    task.object
+                )));
+            }
+            ok
+        }
+        Destination::Drop { .. } => (0..taker.set.len()).collect(),
+    };
+    // From the giving palm towards the taking one, at the start.
+    let towards = (robot.palm_pose(taker.hand, task.start)?.translation.vector
+        - robot.palm_pose(giver.hand, task.start)?.translation.vector)
+        .try_normalize(1e-9)
+        .unwrap_or_else(Vector3::y);
+    let ranking = rank(giver.set, &scene, params)?;
+    let mut times = StageTimes {
+        distance_map: ranking.distance_map_seconds,
+        scoring: ranking.scoring_seconds,
+        ..StageTimes::default()
+    };
+    let mut failures: Vec<String> = Vec::new();
+    let mut rejections = [0usize; 3];
+    let mut tested = 0;
+    let t_val = Instant::now();
+    for (rank_pos, s) in ranking.scores.iter().enumerate() {
+        tested += 1;
+        let valid = match problem.validate(s.index, &params.validation)? {
+            Ok(v) => v,
+            Err(r) => {
+                rejections[crate::validation::rejection_slot(&r)] += 1;
+                continue;
+            }
+        };
+        if failures.is_empty() {
+            times.validation = t_val.elapsed().as_secs_f64();
+        }
+        let attempt = HandOverAttempt {
+            task,
+            problem: &problem,
+            valid: &valid,
+            place_ok: &place_ok,
+            towards,
+        };
+        match attempt.plan(params) {
+            Ok((steps, final_q, approach_seconds)) => {
+                times.approach = approach_seconds;
+                times.total = t0.elapsed().as_secs_f64();
+                return Ok(TaskPlan {
+                    steps,
+                    grasp: Some(ChosenGrasp {
+                        index: s.index,
+                        rank: rank_pos + 1,
+                        tested,
+                        failed_plans: failures.len(),
+                    }),
+                    final_q,
+                    times,
+                });
+            }
+            Err(e) => {
+                tracing::debug!("grasp {} valid but no hand-over planned: {e}", s.index);
+                failures.push(format!("grasp {} (rank {}): {e}", s.index, rank_pos + 1));
+                if failures.len() >= params.motion.max_grasps {
+                    break;
+                }
+            }
+        }
+    }
+    Err(Error::NoValidGrasp(format!(
+        "{tested} grasps of hand {} tested for {}: {} hit an obstacle, {} out of reach, {} arm \
+         in collision; {} valid grasps gave no hand-over: {}",
+        giver.hand,
+        task.object,
+        rejections[0],
+        rejections[1],
+        rejections[2],
+        failures.len(),
+        if failures.is_empty() {
+            "none".to_string()
+        } else {
+            failures.join("; ")
+        }
+    )))
+}
+
+/// A hand-over planned from one valid grasp of the giving hand.
+struct HandOverAttempt<'t, 'a> {
+    task: &'t HandOverTask<'a>,
+    problem: &'t GraspProblem<'t>,
+    valid: &'t ValidGrasp,
+    place_ok: &'t [usize],
+    towards: Vector3<f64>,
+}
+
+impl HandOverAttempt<'_, '_> {
+    #[allow(clippy::type_complexity)]
+    fn plan(&self, params: &PlannerParams) -> Result<(Vec<PlanStep>, Vec<f64>, f64)> {
+        let (task, problem) = (self.task, self.problem);
+        let robot = problem.robot;
+        let scene = problem.scene;
+        let giver_grip = Grip {
+            problem,
+            grasp: &problem.set.grasps[self.valid.index],
+            object: task.object,
+        };
+        let mut steps = Steps::new(robot, &params.motion);
+        let lifted = pick_up(&mut steps, &giver_grip, self.valid, task.start, params)?;
+        let carry_world = giver_grip.holding_world();
+        let mut poses = hand_over_poses(scene, &task.hand_over_point);
+        poses.sort_by(|a, b| {
+            facing(b, giver_grip.grasp, &self.towards).total_cmp(&facing(
+                a,
+                giver_grip.grasp,
+                &self.towards,
+            ))
+        });
+        let mut last_error = None;
+        let mut tries = 0;
+        for object_pose in &poses {
+            let palm = object_pose * giver_grip.grasp.hand_pose;
+            let q_meet = match palm_ik(
+                problem,
+                &carry_world,
+                &palm,
+                &lifted.q,
+                &params.validation.ik,
+                "the hand-over pose",
+            ) {
+                Ok(q) => q,
+                Err(e) => {
+                    last_error = Some(e);
+                    continue;
+                }
+            };
+            let meeting = scene.with_target_pose(*object_pose);
+            let taker_hand = robot.hand(task.taker.hand)?;
+            let mut taker = GraspProblem::new(
+                robot,
+                task.taker.hand,
+                Some(&taker_hand.chain),
+                task.taker.set,
+                &meeting,
+                &q_meet,
+            )?;
+            taker.holding_links = giver_grip.hand_links();
+            let mut order = self.place_ok.to_vec();
+            let away = -self.towards;
+            let score = |i: usize| facing(object_pose, &task.taker.set.grasps[i], &away);
+            order.sort_by(|&a, &b| score(b).total_cmp(&score(a)));
+            for i in order {
+                let Ok(taken) = taker.validate(i, &params.validation)? else {
+                    continue;
+                };
+                let mut attempt = steps.clone();
+                match self.exchange(&mut attempt, &taker, &taken, &lifted.q, &q_meet, params) {
+                    Ok(q_end) => return Ok((attempt.list, q_end, lifted.approach_seconds)),
+                    Err(e) => {
+                        tracing::debug!("hand-over with grasp {i} of {}: {e}", task.taker.hand);
+                        last_error = Some(e);
+                    }
+                }
+                tries += 1;
+                if tries >= HAND_OVER_TRIES {
+                    break;
+                }
+            }
+            if tries >= HAND_OVER_TRIES {
+                break;
+            }
+        }
+        Err(last_error.unwrap_or_else(|| {
+            Error::Unreachable(format!(
+                "no grasp of hand {} reaches {} at the hand-over point and puts it down",
+                task.taker.hand, task.object
+            ))
+        }))
+    }
+
+    /// From the object lifted (`q_lift`): carry it to the hand-over (`q_meet`), the taking
+    /// hand grasps it (`taken`), the giving one lets go, retreats and returns, and the taking
+    /// one delivers it. Returns the final configuration.
+    fn exchange(
+        &self,
+        steps: &mut Steps,
+        taker: &GraspProblem,
+        taken: &ValidGrasp,
+        q_lift: &[f64],
+        q_meet: &[f64],
+        params: &PlannerParams,
+    ) -> Result<Vec<f64>> {
+        let (task, giver) = (self.task, self.problem);
+        let (robot, scene, m) = (giver.robot, giver.scene, &params.motion);
+        let giver_grip = Grip {
+            problem: giver,
+            grasp: &giver.set.grasps[self.valid.index],
+            object: task.object,
+        };
+        let taker_grip = Grip {
+            problem: taker,
+            grasp: &taker.set.grasps[taken.index],
+            object: task.object,
+        };
+        // The giving hand holds the object up at the hand-over point.
+        let carry_world = giver_grip.holding_world();
+        let (carry, _) = connect(&carry_world, &chain_dofs(giver)?, q_lift, q_meet, &m.rrt)?;
+        steps.motion("carry to the hand-over", &carry)?;
+        // The taking hand opens, approaches, moves in (it may touch the object now) and closes.
+        let taker_arm = chain_dofs(taker)?;
+        let q_taker_open = taker.with_hand(q_meet, &taker_grip.grasp.preshape_joints);
+        let open = straight(
+            &carry_world,
+            &taker.hand_dofs,
+            q_meet,
+            &q_taker_open,
+            "opening the taking hand",
+            &m.rrt,
+        )?;
+        steps.open(&taker.hand, &open)?;
+        let pre = pregrasp_palm(&taken.palm, m.pregrasp_distance);
+        let q_pre = palm_ik(
+            taker,
+            &carry_world,
+            &pre,
+            &taken.q_open,
+            &params.validation.ik,
+            "the taking hand's pre-grasp pose",
+        )?;
+        let (approach, _) = connect(&carry_world, &taker_arm, &q_taker_open, &q_pre, &m.rrt)?;
+        steps.motion("approach the hand-over", &approach)?;
+        let mut meet_world = carry_world.clone();
+        if let Some(h) = meet_world.held.as_mut() {
+            h.touch_links = taker_grip.hand_links();
+        }
+        let move_in = straight(
+            &meet_world,
+            &taker_arm,
+            &q_pre,
+            &taken.q_open,
+            "the taking hand moving in",
+            &m.rrt,
+        )?;
+        steps.motion("move in", &move_in)?;
+        let close = straight(
+            &meet_world,
+            &taker.hand_dofs,
+            &taken.q_open,
+            &taken.q_closed,
+            "closing the taking hand",
+            &m.rrt,
+        )?;
+        steps.close(&taker.hand, &close)?;
+        steps.attach(&taker.hand, task.object);
+        // Now in the taking hand: the giving hand opens (touching it) and lets go.
+        let mut release_world = taker_grip.holding_world();
+        if let Some(h) = release_world.held.as_mut() {
+            h.touch_links = giver_grip.hand_links();
+        }
+        let q_released = giver.with_hand(&taken.q_closed, &giver_grip.grasp.preshape_joints);
+        let open = straight(
+            &release_world,
+            &giver.hand_dofs,
+            &taken.q_closed,
+            &q_released,
+            "releasing the giving hand",
+            &m.rrt,
+        )?;
+        steps.open(&giver.hand, &open)?;
+        steps.detach(&giver.hand, task.object);
+        // The giving hand backs off on its own chain (the body holds still, and so does the
+        // object), then its arm returns to where it started.
+        let giver_hand = robot.hand(&giver.hand)?;
+        let giver_alone = GraspProblem::new(
+            robot,
+            &giver.hand,
+            Some(&giver_hand.chain),
+            giver.set,
+            taker.scene,
+            &q_released,
+        )?;
+        let palm_now = robot.palm_pose(&giver.hand, &q_released)?;
+        let shift = |v: Vector3<f64>| moved(&palm_now, v * m.pregrasp_distance);
+        let candidates = [
+            pregrasp_palm(&palm_now, m.pregrasp_distance),
+            shift(-self.towards),
+            shift(-Vector3::x()),
+            shift(Vector3::z()),
+        ];
+        let in_taker = taker_grip.holding_world();
+        let back = retreat(
+            &giver_alone,
+            &in_taker,
+            &release_world,
+            &q_released,
+            &candidates,
+            params,
+        )?;
+        steps.motion("retreat", &back)?;
+        let q_back = end_of(&q_released, &back);
+        let own = chain_dofs(&giver_alone)?;
+        let q_home = with_dofs(&q_back, &own, &pick_dofs(task.start, &own));
+        let (home, _) = connect(&in_taker, &own, &q_back, &q_home, &m.rrt)?;
+        steps.motion("return", &home)?;
+        // The taking hand, on its configured chain, takes the object to the destination.
+        let taker_chain = GraspProblem::new(
+            robot,
+            &taker.hand,
+            task.taker.chain,
+            taker.set,
+            scene,
+            &q_home,
+        )?;
+        let delivery = Grip {
+            problem: &taker_chain,
+            grasp: taker_grip.grasp,
+            object: task.object,
+        };
+        deliver(steps, &delivery, &q_home, &task.destination, params)
+    }
+}
+
 /// Plans a move of `chain`'s joints from `start` to the named pose (e.g. "home"), among the
 /// scene's bodies (none held).
 pub fn plan_go_to(
