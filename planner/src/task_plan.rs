@@ -991,7 +991,7 @@ pub struct HandOverTask<'a> {
 /// orientation the one it was picked in, tilted by a quarter or half turn (or not) and turned
 /// about the vertical.
 fn hand_over_poses(scene: &PlanningScene, point: &nalgebra::Point3<f64>) -> Vec<Pose> {
-    use std::f64::consts::{FRAC_PI_2, PI};
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
     let centre = scene.target.shape.compute_local_aabb().center();
     let tilts = [
         UnitQuaternion::identity(),
@@ -1003,8 +1003,11 @@ fn hand_over_poses(scene: &PlanningScene, point: &nalgebra::Point3<f64>) -> Vec<
     ];
     let mut out = Vec::new();
     for tilt in tilts {
-        for k in 0..4 {
-            let yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), k as f64 * FRAC_PI_2);
+        for k in 0..HAND_OVER_HEADINGS {
+            let yaw = UnitQuaternion::from_axis_angle(
+                &Vector3::z_axis(),
+                k as f64 * TAU / HAND_OVER_HEADINGS as f64,
+            );
             let rotation = yaw * tilt * scene.target_pose.rotation;
             let at = point.coords - rotation * centre.coords;
             out.push(Pose::from_parts(Translation3::from(at), rotation));
@@ -1018,8 +1021,14 @@ fn facing(object_pose: &Pose, grasp: &Grasp, towards: &Vector3<f64>) -> f64 {
     ((object_pose * grasp.hand_pose).rotation * Vector3::z()).dot(towards)
 }
 
+/// Headings about the vertical of each tilt of the object at the hand-over.
+const HAND_OVER_HEADINGS: usize = 8;
+
 /// Hand-over grasp pairs tried for each grasp of the giving hand before the next one.
-const HAND_OVER_TRIES: usize = 8;
+const HAND_OVER_TRIES: usize = 12;
+
+/// Grasps of the taking hand tried at one hand-over pose before the next pose.
+const HAND_OVER_TRIES_PER_POSE: usize = 2;
 
 /// Plans a hand-over; see [`HandOverTask`]. The giving hand's grasps are taken in rank order
 /// as in [`plan_pick`]; for each, the hand-over poses with the giving palm facing the taking
@@ -1206,6 +1215,7 @@ impl HandOverAttempt<'_, '_> {
         let mut last_error = None;
         let mut tries = 0;
         for object_pose in &poses {
+            let mut tries_here = 0;
             let palm = object_pose * giver_grip.grasp.hand_pose;
             let q_meet = match palm_ik(
                 problem,
@@ -1249,7 +1259,8 @@ impl HandOverAttempt<'_, '_> {
                     }
                 }
                 tries += 1;
-                if tries >= HAND_OVER_TRIES {
+                tries_here += 1;
+                if tries >= HAND_OVER_TRIES || tries_here >= HAND_OVER_TRIES_PER_POSE {
                     break;
                 }
             }
@@ -1305,15 +1316,26 @@ impl HandOverAttempt<'_, '_> {
             &m.rrt,
         )?;
         steps.open(&taker.hand, &open)?;
-        let pre = pregrasp_palm(&taken.palm, m.pregrasp_distance);
-        let q_pre = palm_ik(
-            taker,
-            &carry_world,
-            &pre,
-            &taken.q_open,
-            &params.validation.ik,
-            "the taking hand's pre-grasp pose",
-        )?;
+        // Held up in front of the chest the taking arm may be near the end of its reach:
+        // back off less when the full distance is out of it.
+        let mut q_pre = Err(Error::Unreachable(
+            "the taking hand's pre-grasp pose".into(),
+        ));
+        for fraction in [1.0, 0.5, 0.25] {
+            let pre = pregrasp_palm(&taken.palm, fraction * m.pregrasp_distance);
+            q_pre = palm_ik(
+                taker,
+                &carry_world,
+                &pre,
+                &taken.q_open,
+                &params.validation.ik,
+                "the taking hand's pre-grasp pose",
+            );
+            if q_pre.is_ok() {
+                break;
+            }
+        }
+        let q_pre = q_pre?;
         let (approach, _) = connect(&carry_world, &taker_arm, &q_taker_open, &q_pre, &m.rrt)?;
         steps.motion("approach the hand-over", &approach)?;
         let mut meet_world = carry_world.clone();
@@ -1375,17 +1397,44 @@ impl HandOverAttempt<'_, '_> {
             shift(Vector3::z()),
         ];
         let in_taker = taker_grip.holding_world();
-        let back = retreat(
+        let own = chain_dofs(&giver_alone)?;
+        let back = match retreat(
             &giver_alone,
             &in_taker,
             &release_world,
             &q_released,
             &candidates,
             params,
-        )?;
+        ) {
+            Ok(b) => b,
+            // A 6-DOF arm stretched to the hand-over may reach no exact palm pose nearby:
+            // back off in joint space, part of the way to where the arm started, to the
+            // first configuration clear of the object.
+            Err(e) => [0.2, 0.35, 0.5]
+                .iter()
+                .find_map(|f| {
+                    let part: Vec<f64> = own
+                        .iter()
+                        .map(|&d| q_released[d] + f * (task.start[d] - q_released[d]))
+                        .collect();
+                    let goal = with_dofs(&q_released, &own, &part);
+                    if !in_taker.is_free(&goal) {
+                        return None;
+                    }
+                    straight(
+                        &release_world,
+                        &own,
+                        &q_released,
+                        &goal,
+                        "retreating",
+                        &m.rrt,
+                    )
+                    .ok()
+                })
+                .ok_or(e)?,
+        };
         steps.motion("retreat", &back)?;
         let q_back = end_of(&q_released, &back);
-        let own = chain_dofs(&giver_alone)?;
         let q_home = with_dofs(&q_back, &own, &pick_dofs(task.start, &own));
         let (home, _) = connect(&in_taker, &own, &q_back, &q_home, &m.rrt)?;
         steps.motion("return", &home)?;

@@ -5,7 +5,9 @@ use planner::benchmark::{run_scene, BenchmarkSpec};
 use planner::config::{default_path, grasps_dir, load_grasp_set, Config};
 use planner::rrt;
 use planner::scene::{BodyKind, PlanningScene, Scene, SceneBody};
-use planner::task_plan::{plan_pick, plan_reach, Destination, PickTask, PlanStep};
+use planner::task_plan::{
+    plan_hand_over, plan_pick, plan_reach, Destination, HandOverTask, HandUse, PickTask, PlanStep,
+};
 use planner::validation::{first_valid, GraspProblem};
 use planner::Error;
 use robots::Pose;
@@ -41,41 +43,52 @@ fn a_pick_and_place_plan_is_complete_and_collision_free() {
         start: &start,
     };
     let plan = plan_pick(&robot, &task, &cfg.params).unwrap();
-    let labels: Vec<String> = plan
-        .steps
-        .iter()
-        .map(|s| match s {
-            PlanStep::Trajectory { label, .. } => label.clone(),
-            PlanStep::CloseHand { .. } => "close".into(),
-            PlanStep::OpenHand { .. } => "open".into(),
-            PlanStep::Attach { .. } => "attach".into(),
-            PlanStep::Detach { .. } => "detach".into(),
-        })
-        .collect();
     assert_eq!(
-        labels,
+        step_names(&plan.steps),
         [
-            "open", "approach", "move in", "close", "attach", "lift", "carry", "set down", "open",
-            "detach", "retreat"
+            "open right",
+            "approach",
+            "move in",
+            "close right",
+            "attach right",
+            "lift",
+            "carry",
+            "set down",
+            "open right",
+            "detach right",
+            "retreat"
         ]
     );
     // Replay every trajectory on the full configuration; check continuity, limits, times,
-    // and, before the attach, that the robot hits no obstacle.
+    // and that the robot never hits an obstacle.
     let planning = PlanningScene::new(&scene, "object2").unwrap();
     let world = robots::Environment::from_bodies(planning.obstacles.bodies().to_vec()).unwrap();
-    let mut q = start.clone();
+    let q = replay(&robot, &plan.steps, &start, &world);
+    assert_eq!(q, plan.final_q);
+    assert!(plan.grasp.as_ref().unwrap().rank >= 1);
+    // The same inputs give the same plan.
+    let again = plan_pick(&robot, &task, &cfg.params).unwrap();
+    assert_eq!(plan.steps, again.steps);
+}
+
+/// Replays a plan's trajectories on the full configuration from `start`: each step starts
+/// where the last ended, stays within the joint position and velocity limits, has
+/// increasing times, and the robot (checked by the robots crate, not the planner's world)
+/// never hits an obstacle of `world` or itself. Returns the final configuration.
+fn replay(
+    robot: &robots::Robot,
+    steps: &[PlanStep],
+    start: &[f64],
+    world: &robots::Environment,
+) -> Vec<f64> {
+    let mut q = start.to_vec();
     let limits = robot.model.dof_limits();
-    let mut attached = false;
-    for s in &plan.steps {
+    for s in steps {
         let t = match s {
             PlanStep::Trajectory { trajectory, .. }
             | PlanStep::CloseHand { trajectory, .. }
             | PlanStep::OpenHand { trajectory, .. } => trajectory,
-            PlanStep::Attach { .. } => {
-                attached = true;
-                continue;
-            }
-            PlanStep::Detach { .. } => continue,
+            PlanStep::Attach { .. } | PlanStep::Detach { .. } => continue,
         };
         assert!(t.times[0] == 0.0 && t.times.windows(2).all(|w| w[1] > w[0]));
         let dofs: Vec<usize> = t
@@ -98,19 +111,171 @@ fn a_pick_and_place_plan_is_complete_and_collision_free() {
                 }
                 q[d] = p[j];
             }
-            if !attached {
-                assert!(
-                    !robot.in_collision(&q, &world).unwrap(),
-                    "collision at {q:?}"
-                );
+            assert!(
+                !robot.in_collision(&q, world).unwrap(),
+                "collision at {q:?}"
+            );
+        }
+    }
+    q
+}
+
+fn step_names(steps: &[PlanStep]) -> Vec<String> {
+    steps
+        .iter()
+        .map(|s| match s {
+            PlanStep::Trajectory { label, .. } => label.clone(),
+            PlanStep::CloseHand { hand, .. } => format!("close {hand}"),
+            PlanStep::OpenHand { hand, .. } => format!("open {hand}"),
+            PlanStep::Attach { hand, .. } => format!("attach {hand}"),
+            PlanStep::Detach { hand, .. } => format!("detach {hand}"),
+        })
+        .collect()
+}
+
+#[test]
+fn a_hand_over_plan_passes_the_object_between_the_hands_and_places_it_upside_down() {
+    let cfg = config();
+    let robot = robots::load_robot("hrp2").unwrap();
+    let scene = scene_file("regrasp.toml");
+    let right = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
+    let left = load_grasp_set(&grasps_dir(), "hrp2", "left", "object2").unwrap();
+    let start = robot.named_pose("home").unwrap();
+    let place = scene.place_target.as_ref().unwrap().pose().unwrap();
+    let task = HandOverTask {
+        scene: &scene,
+        object: "object2",
+        giver: HandUse {
+            hand: "right",
+            chain: cfg.chain_for("hrp2", "right"),
+            set: &right,
+        },
+        taker: HandUse {
+            hand: "left",
+            chain: cfg.chain_for("hrp2", "left"),
+            set: &left,
+        },
+        hand_over_point: cfg.hand_over_point("hrp2").unwrap(),
+        destination: Destination::Place { pose: place },
+        start: &start,
+    };
+    let plan = plan_hand_over(&robot, &task, &cfg.params).unwrap();
+    assert_eq!(
+        step_names(&plan.steps),
+        [
+            "open right",
+            "approach",
+            "move in",
+            "close right",
+            "attach right",
+            "lift",
+            "carry to the hand-over",
+            "open left",
+            "approach the hand-over",
+            "move in",
+            "close left",
+            "attach left",
+            "open right",
+            "detach right",
+            "retreat",
+            "return",
+            "carry",
+            "set down",
+            "open left",
+            "detach left",
+            "retreat"
+        ]
+    );
+    let planning = PlanningScene::new(&scene, "object2").unwrap();
+    let world = robots::Environment::from_bodies(planning.obstacles.bodies().to_vec()).unwrap();
+    assert_eq!(replay(&robot, &plan.steps, &start, &world), plan.final_q);
+    // Follow the object as the sim bridge does: it keeps its pose in the palm of the hand
+    // that took it first, and passes to the other hand when that one lets go.
+    let mut object = planning.target_pose;
+    let mut q = start.clone();
+    let mut holders: Vec<(String, Pose)> = Vec::new();
+    for s in &plan.steps {
+        match s {
+            PlanStep::Trajectory { trajectory, .. }
+            | PlanStep::CloseHand { trajectory, .. }
+            | PlanStep::OpenHand { trajectory, .. } => {
+                for p in &trajectory.positions {
+                    for (n, v) in trajectory.joint_names.iter().zip(p) {
+                        q[robot.model.dof_id(n).unwrap()] = *v;
+                    }
+                    if let Some((hand, in_palm)) = holders.first() {
+                        object = robot.palm_pose(hand, &q).unwrap() * in_palm;
+                        // Held up, it touches no obstacle but what it stands on at either end.
+                        let shape = planning.target.shape.clone();
+                        let hits = world.intersecting(&shape, &object, &[]);
+                        let names: Vec<&str> = hits
+                            .iter()
+                            .map(|&b| world.bodies()[b].name.as_str())
+                            .collect();
+                        assert!(names.iter().all(|n| *n == "table"), "{names:?}");
+                    }
+                }
+            }
+            PlanStep::Attach { hand, .. } => {
+                let in_palm = robot.palm_pose(hand, &q).unwrap().inverse() * object;
+                holders.push((hand.clone(), in_palm));
+            }
+            PlanStep::Detach { hand, .. } => {
+                holders.retain(|(h, _)| h != hand);
+                if let Some((h, in_palm)) = holders.first_mut() {
+                    *in_palm = robot.palm_pose(h, &q).unwrap().inverse() * object;
+                }
             }
         }
     }
-    assert_eq!(q, plan.final_q);
-    assert!(plan.grasp.as_ref().unwrap().rank >= 1);
-    // The same inputs give the same plan.
-    let again = plan_pick(&robot, &task, &cfg.params).unwrap();
+    assert!(holders.is_empty());
+    let placed = planning.robot_base * object;
+    let err = (placed.translation.vector - place.translation.vector).norm();
+    assert!(err < 0.005, "placed {err} m from the place pose");
+    assert!(placed.rotation.angle_to(&place.rotation) < 0.03);
+    assert!(
+        (placed.rotation * nalgebra::Vector3::z()).z < -0.99,
+        "upside down"
+    );
+    // Deterministic.
+    let again = plan_hand_over(&robot, &task, &cfg.params).unwrap();
     assert_eq!(plan.steps, again.steps);
+}
+
+#[test]
+fn a_hand_over_to_the_same_hand_or_to_an_unreachable_place_fails_with_the_reason() {
+    let cfg = config();
+    let robot = robots::load_robot("hrp2").unwrap();
+    let scene = scene_file("regrasp.toml");
+    let right = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
+    let left = load_grasp_set(&grasps_dir(), "hrp2", "left", "object2").unwrap();
+    let start = robot.named_pose("home").unwrap();
+    let hand = |h, set| HandUse {
+        hand: h,
+        chain: cfg.chain_for("hrp2", h),
+        set,
+    };
+    let mut task = HandOverTask {
+        scene: &scene,
+        object: "object2",
+        giver: hand("right", &right),
+        taker: hand("right", &right),
+        hand_over_point: cfg.hand_over_point("hrp2").unwrap(),
+        destination: Destination::Place {
+            pose: Pose::translation(0.38, 0.15, 0.8),
+        },
+        start: &start,
+    };
+    let e = plan_hand_over(&robot, &task, &cfg.params).unwrap_err();
+    assert!(e.to_string().contains("needs two hands"), "{e}");
+    // Two metres away: no grasp of the left hand puts it down there.
+    task.taker = hand("left", &left);
+    task.destination = Destination::Place {
+        pose: Pose::translation(2.0, 0.15, 0.8),
+    };
+    let e = plan_hand_over(&robot, &task, &cfg.params).unwrap_err();
+    assert!(matches!(e, Error::NoValidGrasp(_)), "{e}");
+    assert!(e.to_string().contains("place pose"), "{e}");
 }
 
 #[test]

@@ -1,20 +1,27 @@
-//! The demos end to end, as a user runs them (`scripts/demo trash-can`, both shipped
-//! scenarios), with the binaries of this build: the three processes over udpm in a private
-//! network namespace, judged from the recorded log decoded by `lcmtool log2json`.
+//! The demos end to end, as a user runs them (`scripts/demo trash-can` and `scripts/demo
+//! regrasp`, both shipped scenarios of each), with the binaries of this build: the three
+//! processes over udpm in a private network namespace, judged from the recorded log decoded
+//! by `lcmtool log2json`.
 
 use std::process::Command;
 
 use integration_tests::{built_bin, workspace_root};
 use serde_json::Value;
 
-fn run_trash_can(scenario: &str) {
+/// One demo at a time: each runs three processes and a logger on two cores.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Runs `scripts/demo DEMO --scenario SCENARIO`, checks it reported success, and returns the
+/// decoded log.
+fn run_demo(demo: &str, scenario: &str) -> Vec<Value> {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let out = tempfile::tempdir().unwrap();
     let bin_dir = built_bin("planner").parent().unwrap().to_path_buf();
     for b in ["executor", "sim_bridge", "lcmtool"] {
         built_bin(b);
     }
     let run = Command::new(workspace_root().join("scripts/demo"))
-        .args(["trash-can", "--scenario", scenario, "--out"])
+        .args([demo, "--scenario", scenario, "--out"])
         .arg(out.path())
         .env("DEMO_BIN_DIR", &bin_dir)
         .current_dir(workspace_root())
@@ -26,29 +33,60 @@ fn run_trash_can(scenario: &str) {
         "{stdout}\n{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    assert!(stdout.contains("trash-can demo: SUCCESS"), "{stdout}");
-    // Judge the log again here, independently of the script's judge: the last frame has both
-    // objects inside the can's footprint and below its rim.
-    let log: Vec<Value> = std::fs::read_to_string(out.path().join("log.jsonl"))
+    assert!(
+        stdout.contains(&format!("{demo} demo: SUCCESS")),
+        "{stdout}"
+    );
+    std::fs::read_to_string(out.path().join("log.jsonl"))
         .unwrap()
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+        .collect()
+}
+
+/// A body's position and (w, x, y, z) orientation in the last scene frame of the log.
+fn final_pose(log: &[Value], name: &str) -> (Vec<f64>, Vec<f64>) {
     let last = log
         .iter()
         .rev()
         .find(|e| e["channel"] == "MOCAP_SCENE" && e.get("msg").is_some())
         .expect("scene frames in the log");
-    let bodies = last["msg"]["bodies"].as_array().unwrap();
-    let pos = |name: &str| -> Vec<f64> {
-        let b = bodies.iter().find(|b| b["name"] == name).unwrap();
-        b["pose"]["position"]
-            .as_array()
+    let b = last["msg"]["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["name"] == name)
+        .unwrap();
+    let nums = |v: &Value| -> Vec<f64> {
+        v.as_array()
             .unwrap()
             .iter()
-            .map(|v| v.as_f64().unwrap())
+            .map(|x| x.as_f64().unwrap())
             .collect()
     };
+    (
+        nums(&b["pose"]["position"]),
+        nums(&b["pose"]["orientation"]),
+    )
+}
+
+/// Every plan of the log was completed by the executor; returns the plans.
+fn completed_plans(log: &[Value]) -> Vec<&Value> {
+    let plans: Vec<&Value> = log.iter().filter(|e| e["channel"] == "PLAN").collect();
+    for p in &plans {
+        let id = &p["msg"]["plan_id"];
+        assert!(log.iter().any(|e| e["channel"] == "EXECUTOR_STATUS"
+            && e["msg"]["plan_id"] == *id
+            && e["msg"]["state"] == 2));
+    }
+    plans
+}
+
+fn run_trash_can(scenario: &str) {
+    // Judge the log again here, independently of the script's judge: the last frame has both
+    // objects inside the can's footprint and below its rim.
+    let log = run_demo("trash-can", scenario);
+    let pos = |name: &str| final_pose(&log, name).0;
     let can = pos("trash_can");
     for object in ["object1", "object2"] {
         let p = pos(object);
@@ -58,15 +96,53 @@ fn run_trash_can(scenario: &str) {
         );
         assert!(p[2] >= can[2] && p[2] < can[2] + 0.4, "{object} at {p:?}");
     }
-    // Plans came in order and each was completed.
-    let plans: Vec<&Value> = log.iter().filter(|e| e["channel"] == "PLAN").collect();
-    assert_eq!(plans.len(), 2);
-    for p in plans {
-        let id = &p["msg"]["plan_id"];
-        assert!(log.iter().any(|e| e["channel"] == "EXECUTOR_STATUS"
-            && e["msg"]["plan_id"] == *id
-            && e["msg"]["state"] == 2));
-    }
+    assert_eq!(completed_plans(&log).len(), 2);
+}
+
+fn run_regrasp(scenario: &str) {
+    let log = run_demo("regrasp", scenario);
+    // The hands took the object in the paper's order.
+    let plans = completed_plans(&log);
+    assert_eq!(plans.len(), 1);
+    let order: Vec<(i64, String)> = plans[0]["msg"]["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["step"] == 3 || s["step"] == 4)
+        .map(|s| {
+            (
+                s["step"].as_i64().unwrap(),
+                s["hand"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let expected: Vec<(i64, String)> = [(3, "right"), (3, "left"), (4, "right"), (4, "left")]
+        .iter()
+        .map(|(k, h)| (*k, h.to_string()))
+        .collect();
+    assert_eq!(order, expected);
+    // It ends upside down inside the scenario's target rectangle, on the table.
+    let text = std::fs::read_to_string(workspace_root().join(scenario)).unwrap();
+    let target: toml::Value = toml::from_str(&text).unwrap();
+    let t = &target["place_target"];
+    let f = |v: &toml::Value, i: usize| v.as_array().unwrap()[i].as_float().unwrap();
+    let (p, q) = final_pose(&log, "object2");
+    assert!(
+        (p[0] - f(&t["position"], 0)).abs() <= f(&t["half_size"], 0),
+        "{p:?}"
+    );
+    assert!(
+        (p[1] - f(&t["position"], 1)).abs() <= f(&t["half_size"], 1),
+        "{p:?}"
+    );
+    assert!((p[2] - 0.8).abs() < 0.01, "{p:?}");
+    let rotation = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        q[0], q[1], q[2], q[3],
+    ));
+    assert!(
+        (rotation * nalgebra::Vector3::z()).z < -0.98,
+        "not upside down: {q:?}"
+    );
 }
 
 #[test]
@@ -74,4 +150,10 @@ fn trash_can_demo_succeeds_in_both_scenarios() {
     // One after the other: each runs three processes and a logger.
     run_trash_can("planner/scenes/trash_can.toml");
     run_trash_can("planner/scenes/trash_can_2.toml");
+}
+
+#[test]
+fn regrasp_demo_succeeds_in_both_scenarios() {
+    run_regrasp("planner/scenes/regrasp.toml");
+    run_regrasp("planner/scenes/regrasp_2.toml");
 }
