@@ -475,12 +475,30 @@ pub fn plan_pick(robot: &Robot, task: &PickTask, params: &PlannerParams) -> Resu
     let t0 = Instant::now();
     let scene = PlanningScene::new(task.scene, task.object)?;
     let problem = GraspProblem::new(robot, task.hand, task.chain, task.set, &scene, task.start)?;
-    if let Some(r) = problem.world().collision(task.start) {
+    plan_in_rank_order(&problem, task.object, params, t0, |valid| {
+        plan_pick_with(robot, &problem, task, valid, params)
+    })
+}
+
+/// A plan's steps, its final configuration and the seconds its approach took to plan.
+type Planned = (Vec<PlanStep>, Vec<f64>, f64);
+
+/// Ranks the grasps of `problem`, validates them in rank order and plans each valid one with
+/// `plan` until one succeeds; after `max_grasps` valid grasps that could not be planned, or
+/// when none is left, the error counts the rejections and says why each plan failed.
+fn plan_in_rank_order(
+    problem: &GraspProblem,
+    object: &str,
+    params: &PlannerParams,
+    t0: Instant,
+    mut plan: impl FnMut(&ValidGrasp) -> Result<Planned>,
+) -> Result<TaskPlan> {
+    if let Some(r) = problem.world().collision(&problem.start) {
         return Err(Error::StartInvalid(format!(
             "the robot's current configuration collides: {r}"
         )));
     }
-    let ranking = rank(task.set, &scene, params)?;
+    let ranking = rank(problem.set, problem.scene, params)?;
     let mut times = StageTimes {
         distance_map: ranking.distance_map_seconds,
         scoring: ranking.scoring_seconds,
@@ -502,7 +520,7 @@ pub fn plan_pick(robot: &Robot, task: &PickTask, params: &PlannerParams) -> Resu
         if failures.is_empty() {
             times.validation = t_val.elapsed().as_secs_f64();
         }
-        match plan_pick_with(robot, &problem, task, &valid, params) {
+        match plan(&valid) {
             Ok((steps, final_q, approach_seconds)) => {
                 times.approach = approach_seconds;
                 times.total = t0.elapsed().as_secs_f64();
@@ -529,7 +547,7 @@ pub fn plan_pick(robot: &Robot, task: &PickTask, params: &PlannerParams) -> Resu
     }
     let summary = format!(
         "{} grasps tested for {} with hand {}: {} hit an obstacle, {} out of reach, {} arm in collision",
-        tested, task.object, task.hand, rejections[0], rejections[1], rejections[2]
+        tested, object, problem.hand, rejections[0], rejections[1], rejections[2]
     );
     Err(Error::NoValidGrasp(if failures.is_empty() {
         summary
@@ -943,7 +961,7 @@ fn plan_pick_with(
     task: &PickTask,
     valid: &ValidGrasp,
     params: &PlannerParams,
-) -> Result<(Vec<PlanStep>, Vec<f64>, f64)> {
+) -> Result<Planned> {
     let grip = Grip {
         problem,
         grasp: &problem.set.grasps[valid.index],
@@ -1069,11 +1087,6 @@ pub fn plan_hand_over(
         &scene,
         task.start,
     )?;
-    if let Some(r) = problem.world().collision(task.start) {
-        return Err(Error::StartInvalid(format!(
-            "the robot's current configuration collides: {r}"
-        )));
-    }
     // The taking hand's grasps that can put the object down at a place pose (with the giving
     // arm back where it started); every grasp for a drop.
     let place_ok: Vec<usize> = match &task.destination {
@@ -1110,75 +1123,16 @@ pub fn plan_hand_over(
         - robot.palm_pose(giver.hand, task.start)?.translation.vector)
         .try_normalize(1e-9)
         .unwrap_or_else(Vector3::y);
-    let ranking = rank(giver.set, &scene, params)?;
-    let mut times = StageTimes {
-        distance_map: ranking.distance_map_seconds,
-        scoring: ranking.scoring_seconds,
-        ..StageTimes::default()
-    };
-    let mut failures: Vec<String> = Vec::new();
-    let mut rejections = [0usize; 3];
-    let mut tested = 0;
-    let t_val = Instant::now();
-    for (rank_pos, s) in ranking.scores.iter().enumerate() {
-        tested += 1;
-        let valid = match problem.validate(s.index, &params.validation)? {
-            Ok(v) => v,
-            Err(r) => {
-                rejections[crate::validation::rejection_slot(&r)] += 1;
-                continue;
-            }
-        };
-        if failures.is_empty() {
-            times.validation = t_val.elapsed().as_secs_f64();
-        }
-        let attempt = HandOverAttempt {
+    plan_in_rank_order(&problem, task.object, params, t0, |valid| {
+        HandOverAttempt {
             task,
             problem: &problem,
-            valid: &valid,
+            valid,
             place_ok: &place_ok,
             towards,
-        };
-        match attempt.plan(params) {
-            Ok((steps, final_q, approach_seconds)) => {
-                times.approach = approach_seconds;
-                times.total = t0.elapsed().as_secs_f64();
-                return Ok(TaskPlan {
-                    steps,
-                    grasp: Some(ChosenGrasp {
-                        index: s.index,
-                        rank: rank_pos + 1,
-                        tested,
-                        failed_plans: failures.len(),
-                    }),
-                    final_q,
-                    times,
-                });
-            }
-            Err(e) => {
-                tracing::debug!("grasp {} valid but no hand-over planned: {e}", s.index);
-                failures.push(format!("grasp {} (rank {}): {e}", s.index, rank_pos + 1));
-                if failures.len() >= params.motion.max_grasps {
-                    break;
-                }
-            }
         }
-    }
-    Err(Error::NoValidGrasp(format!(
-        "{tested} grasps of hand {} tested for {}: {} hit an obstacle, {} out of reach, {} arm \
-         in collision; {} valid grasps gave no hand-over: {}",
-        giver.hand,
-        task.object,
-        rejections[0],
-        rejections[1],
-        rejections[2],
-        failures.len(),
-        if failures.is_empty() {
-            "none".to_string()
-        } else {
-            failures.join("; ")
-        }
-    )))
+        .plan(params)
+    })
 }
 
 /// A hand-over planned from one valid grasp of the giving hand.
@@ -1191,8 +1145,7 @@ struct HandOverAttempt<'t, 'a> {
 }
 
 impl HandOverAttempt<'_, '_> {
-    #[allow(clippy::type_complexity)]
-    fn plan(&self, params: &PlannerParams) -> Result<(Vec<PlanStep>, Vec<f64>, f64)> {
+    fn plan(&self, params: &PlannerParams) -> Result<Planned> {
         let (task, problem) = (self.task, self.problem);
         let robot = problem.robot;
         let scene = problem.scene;

@@ -245,6 +245,47 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
         "{r}"
     );
 
+    // A hand-over: the plan passes the mug from the right hand to the left, which sets it
+    // down upside down; to the same hand, a failure with the reason.
+    let hand_over = |id: i64, to_hand: &str| {
+        let mut t = task(id, "object2");
+        t.task = TaskRequest::TASK_HAND_OVER;
+        t.to_hand = to_hand.into();
+        t.place_pose = pose(0.38, 0.15, 0.8);
+        // Half a turn about x: upside down.
+        t.place_pose.orientation = [0.0, 1.0, 0.0, 0.0];
+        t.encode().unwrap()
+    };
+    publish(
+        &ns,
+        &[
+            ("MOCAP_SCENE", good_scene.clone()),
+            ("ROBOT_STATE", good_state.clone()),
+            ("TASK_REQUEST", hand_over(7, "right")),
+        ],
+    );
+    let r = failed(&out, 7);
+    assert!(r.contains("needs two hands"), "{r}");
+    publish(
+        &ns,
+        &[
+            ("MOCAP_SCENE", good_scene.clone()),
+            ("TASK_REQUEST", hand_over(8, "")),
+        ],
+    );
+    let plan = next(&out, 60, |ch, m| ch == "PLAN" && m["task_id"] == 8);
+    let holds: Vec<(i64, &str)> = plan["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["step"] == 3 || s["step"] == 4)
+        .map(|s| (s["step"].as_i64().unwrap(), s["hand"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        holds,
+        [(3, "right"), (3, "left"), (4, "right"), (4, "left")]
+    );
+
     // Killed while planning, then restarted: the next request is served.
     publish(
         &ns,
