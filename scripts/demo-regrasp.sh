@@ -14,7 +14,7 @@ run_task 1 \
   "object2 from the right hand to the left, placed at $place"
 sleep 1
 stop_stack
-python3 scripts/judge_regrasp.py "$out/log.jsonl" "$scenario" >"$out/summary.txt" && judged=0 || judged=$?
+python3 scripts/judge_regrasp.py "$out/log.jsonl" "$scenario" "$BIN/planner" >"$out/summary.txt" && judged=0 || judged=$?
 cat "$out/summary.txt"
 if ((judged != 0)); then exit 1; fi
 say "done in $(elapsed). Replay the scene with: sim_bridge replay $LOG   (watch: lcmtool echo, scripts/lcm-spy)"

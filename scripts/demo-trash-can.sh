@@ -10,7 +10,7 @@ for object in object1 object2; do
 done
 sleep 0.5
 stop_stack
-python3 scripts/judge_trash_can.py "$out/log.jsonl" "$scenario" >"$out/summary.txt" && judged=0 || judged=$?
+python3 scripts/judge_trash_can.py "$out/log.jsonl" "$scenario" "$BIN/planner" >"$out/summary.txt" && judged=0 || judged=$?
 cat "$out/summary.txt"
 if ((judged != 0)); then exit 1; fi
 say "done in $(elapsed). Replay the scene with: sim_bridge replay $LOG   (watch: lcmtool echo, scripts/lcm-spy)"

@@ -89,3 +89,14 @@ def z_axis(q):
 
 def nan3():
     return [math.nan] * 3
+
+
+def check_plans(planner, log_path):
+    """Replays every plan of the log with `planner check-plans` (the robots crate's collision
+    queries, from the robot state and scene received before each plan); prints its verdicts
+    and returns whether every trajectory was collision-free and within the limits."""
+    import subprocess
+    r = subprocess.run([planner, "check-plans", log_path], capture_output=True, text=True)
+    for line in (r.stdout + r.stderr).splitlines():
+        print("  " + line)
+    return r.returncode == 0

@@ -2,20 +2,21 @@
 """Judges a regrasp demo from its recorded log (decoded by `lcmtool log2json`) and prints a
 summary with timings.
 
-usage: judge_regrasp.py LOG.jsonl SCENE.toml
+usage: judge_regrasp.py LOG.jsonl SCENE.toml PLANNER_BINARY
 
 Success: the plan was completed by the executor; its steps attach the object to the right
 hand, then to the left hand, then detach it from the right hand, then from the left; the
 robot states show that order (right only, both, left only, neither) and the object held
 throughout by the hand that holds it; in the last motion-capture frame the object is upside
 down (its z axis within 10 degrees of straight down) with its frame inside the scenario's
-target rectangle, resting at the place height (within 1 cm).
+target rectangle, resting at the place height (within 1 cm); every trajectory is collision-free and within the
+limits (`planner check-plans` replays the plan from the log).
 """
 import math
 import sys
 import tomllib
 
-from demo_log import DemoLog, STEP_NAMES, held_by, nan3, z_axis
+from demo_log import DemoLog, check_plans, STEP_NAMES, held_by, nan3, z_axis
 
 log = DemoLog(sys.argv[1])
 scene = tomllib.load(open(sys.argv[2], "rb"))
@@ -75,6 +76,7 @@ print("  %s ends at (%.3f, %.3f, %.3f), %.1f degrees from upside down: %s, %s, %
          "upside down" if tilt <= 10 else "NOT upside down",
          "resting at the place height" if resting else "NOT at the place height"))
 ok &= inside and tilt <= 10 and resting
+ok &= check_plans(sys.argv[3], sys.argv[1])
 log.summary(to_plan, to_motion)
 print("  regrasp demo: %s" % ("SUCCESS" if ok else "FAILED"))
 sys.exit(0 if ok else 1)

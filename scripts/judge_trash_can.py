@@ -2,16 +2,17 @@
 """Judges a trash-can demo from its recorded log (decoded by `lcmtool log2json`) and prints a
 summary with timings.
 
-usage: judge_trash_can.py LOG.jsonl SCENE.toml
+usage: judge_trash_can.py LOG.jsonl SCENE.toml PLANNER_BINARY
 
 Success: both objects end inside the trash can (last motion-capture frame), each plan was
-completed by the executor, and each object was held by the hand from its attach step to its
-release (every robot state in between names it).
+completed by the executor, each object was held by the hand from its attach step to its
+release (every robot state in between names it), and every trajectory is collision-free and
+within the limits (`planner check-plans` replays each plan from the log).
 """
 import sys
 import tomllib
 
-from demo_log import DemoLog, nan3
+from demo_log import DemoLog, check_plans, nan3
 
 log = DemoLog(sys.argv[1])
 scene = tomllib.load(open(sys.argv[2], "rb"))
@@ -48,6 +49,7 @@ for obj in ("object1", "object2"):
     ok &= inside
 if len(log.plans) < 2:
     ok = False
+ok &= check_plans(sys.argv[3], sys.argv[1])
 log.summary(to_plan, to_motion)
 print("  trash-can demo: %s" % ("SUCCESS" if ok else "FAILED"))
 sys.exit(0 if ok else 1)

@@ -20,7 +20,9 @@
 //!   G = exp(c1·G_q)·exp(c2·G_b)·exp(c3·G_e) over a grasp set.
 //! - [`validation`]: the grasping policy in the scene, IK, collisions; [`world`]: the collision
 //!   world (obstacles, the target, a held object).
-//! - [`rrt`]: seeded RRT-Connect with shortcut smoothing; [`task_plan`]: complete pick plans.
+//! - [`rrt`]: seeded RRT-Connect with shortcut smoothing; [`task_plan`]: complete pick and
+//!   hand-over plans; [`plan_replay`]: a plan replayed and checked with the `robots` crate's
+//!   collision queries, as the executor and the sim bridge run it.
 //! - [`benchmark`], [`plot`]: the paper's naive-vs-scored benchmark and its Fig. 9 box plots.
 //! - [`config`]: the planner's TOML configuration.
 //! - [`error`]: the crate's one error type.
@@ -36,6 +38,7 @@ pub mod error;
 pub mod force_closure;
 pub mod grasp_policy;
 pub mod grasp_set;
+pub mod plan_replay;
 pub mod plot;
 pub mod precompute;
 pub mod render;

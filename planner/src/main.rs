@@ -10,6 +10,7 @@
 //! planner plan --scene scene.toml --robot hrp2 --hand right --task pick-and-drop \
 //!     --object object1 --container trash_can
 //! planner render-scores --scene scene.toml --robot hrp2 --hand right --object object2 --out DIR
+//! planner render-plan --scene scene.toml --robot hrp2 --plan plan.json --object object2 --out PNG
 //! planner benchmark --scenes 50 --seed 1 --out docs/benchmark
 //! ```
 
@@ -152,6 +153,49 @@ enum Command {
         /// Directory to write into.
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Draw key frames of a plan (the JSON `planner plan` prints) as one PNG: the start, the
+    /// moment after every attach and detach, and the end.
+    RenderPlan {
+        /// Scene file (TOML).
+        #[arg(long)]
+        scene: PathBuf,
+        /// Robot model.
+        #[arg(long)]
+        robot: String,
+        /// The robot's named start pose (default: the configuration's).
+        #[arg(long)]
+        start: Option<String>,
+        /// The plan: a PLAN message as JSON.
+        #[arg(long)]
+        plan: PathBuf,
+        /// The object the plan moves (a body of the scene).
+        #[arg(long)]
+        object: String,
+        /// PNG to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Tile width and height, pixels.
+        #[arg(long, default_value_t = 400)]
+        width: u32,
+        #[arg(long, default_value_t = 300)]
+        height: u32,
+        /// Planner configuration (TOML).
+        #[arg(long, default_value_os_t = planner::config::default_path())]
+        config: PathBuf,
+    },
+    /// Check every plan of a recorded log (`lcmtool log2json` output): each is replayed from
+    /// the robot state and against the scene received last before it, with the robots
+    /// crate's collision queries (planner::plan_replay). Exits 1 when a plan has a problem.
+    CheckPlans {
+        /// The decoded log: JSON lines of `lcmtool log2json`.
+        log: PathBuf,
+        /// Robot model.
+        #[arg(long, default_value = "hrp2")]
+        robot: String,
+        /// Largest joint change between checked configurations, radians.
+        #[arg(long, default_value_t = 0.01)]
+        resolution: f64,
     },
     /// The paper's benchmark (section IV-A, Fig. 9): naive vs scored grasp order in random
     /// scenes; writes JSON, Markdown and box plots.
@@ -441,6 +485,38 @@ fn run(cli: Cli) -> planner::Result<()> {
             verbose,
         ),
         Command::RenderScores { problem, out } => render_scores(&problem, &out),
+        Command::CheckPlans {
+            log,
+            robot,
+            resolution,
+        } => check_plans(&log, &robot, resolution),
+        Command::RenderPlan {
+            scene,
+            robot,
+            start,
+            plan,
+            object,
+            out,
+            width,
+            height,
+            config,
+        } => {
+            let cfg = Config::read(&config)?;
+            let r = robots::load_robot(&robot)?;
+            let scene = Scene::read(&scene)?;
+            let start = start.unwrap_or_else(|| cfg.start_pose(&robot).to_string());
+            let q = r.named_pose(&start)?;
+            let steps = plan_steps_of(&plan)?;
+            let picture = planner::render::PlanPicture {
+                tile_width: width,
+                tile_height: height,
+                ..Default::default()
+            };
+            let frames =
+                planner::render::render_plan(&r, &scene, &object, &q, &steps, &picture, &out)?;
+            eprintln!("wrote {} ({} frames)", out.display(), frames.len());
+            Ok(())
+        }
         Command::Benchmark {
             robot,
             object,
@@ -905,6 +981,88 @@ fn plan_command(
     let msg = messages::plan_message(&plan, 1, 1, 0);
     println!("{}", serde_json::to_string_pretty(&msg).unwrap_or_default());
     Ok(())
+}
+
+/// The steps of a plan file (a PLAN message as JSON).
+/// `planner check-plans`: see the subcommand's documentation.
+fn check_plans(log: &Path, robot_name: &str, resolution: f64) -> planner::Result<()> {
+    use lcmtypes::grasp::{MocapScene, Plan, RobotState};
+    let robot = robots::load_robot(robot_name)?;
+    let text = std::fs::read_to_string(log).map_err(io_error_on(log))?;
+    let bad_line = |n: usize, what: String| {
+        planner::Error::InvalidInput(format!("{}:{}: {what}", log.display(), n + 1))
+    };
+    let (mut scene, mut state): (Option<MocapScene>, Option<RobotState>) = (None, None);
+    let (mut checked, mut failed) = (0, 0);
+    for (n, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let entry: serde_json::Value =
+            serde_json::from_str(line).map_err(|e| bad_line(n, e.to_string()))?;
+        // Entries that did not decode carry no "msg".
+        let Some(msg) = entry.get("msg") else {
+            continue;
+        };
+        match entry["channel"].as_str() {
+            Some("MOCAP_SCENE") => scene = serde_json::from_value(msg.clone()).ok(),
+            Some("ROBOT_STATE") => state = serde_json::from_value(msg.clone()).ok(),
+            Some("PLAN") => {
+                let plan: Plan =
+                    serde_json::from_value(msg.clone()).map_err(|e| bad_line(n, e.to_string()))?;
+                checked += 1;
+                let (Some(sc), Some(st)) = (&scene, &state) else {
+                    println!(
+                        "plan {}: no scene or robot state before it in the log",
+                        plan.plan_id
+                    );
+                    failed += 1;
+                    continue;
+                };
+                let steps = messages::steps_of(&plan).map_err(|e| bad_line(n, e))?;
+                let report = planner::plan_replay::replay_plan(
+                    &robot,
+                    &messages::scene_of(sc)?,
+                    &steps,
+                    &messages::configuration_of(&robot, st)?,
+                    resolution,
+                )?;
+                if report.problems.is_empty() {
+                    println!(
+                        "plan {}: {} steps, {} configurations replayed: within the limits, \
+                         collision-free, objects held as planned",
+                        plan.plan_id,
+                        steps.len(),
+                        report.configurations
+                    );
+                } else {
+                    failed += 1;
+                    println!("plan {}: {}", plan.plan_id, report.problems.join("; "));
+                }
+            }
+            _ => {}
+        }
+    }
+    if checked == 0 {
+        return Err(planner::Error::InvalidInput(format!(
+            "{}: no plan in the log",
+            log.display()
+        )));
+    }
+    if failed > 0 {
+        return Err(planner::Error::InvalidInput(format!(
+            "{failed} of {checked} plans failed the check"
+        )));
+    }
+    Ok(())
+}
+
+fn plan_steps_of(path: &Path) -> planner::Result<Vec<planner::task_plan::PlanStep>> {
+    let bad = |what: String| planner::Error::InvalidInput(format!("{}: {what}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(io_error_on(path))?;
+    let plan: lcmtypes::grasp::Plan =
+        serde_json::from_str(&text).map_err(|e| bad(format!("not a plan: {e}")))?;
+    messages::steps_of(&plan).map_err(bad)
 }
 
 fn render_scores(p: &ProblemArgs, out: &Path) -> planner::Result<()> {

@@ -1,9 +1,74 @@
 //! Conversions between the library's scenes and plans and the LCM messages (the process side;
 //! the library knows no messages).
 
-use lcmtypes::grasp::{JointTrajectory, Plan, PlanStep};
+use lcmtypes::grasp::{JointTrajectory, Plan, PlanStep, RobotState};
 use planner::scene::{BodyKind, Scene, SceneBody};
 use planner::task_plan::{self, TaskPlan};
+use planner::Error;
+
+/// The library's steps of a plan message; an error names the first step that is malformed.
+pub fn steps_of(plan: &Plan) -> Result<Vec<task_plan::PlanStep>, String> {
+    plan.steps
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let t = &s.trajectory;
+            if t.positions.len() != t.times.len() {
+                return Err(format!(
+                    "step {k}: {} times but {} points",
+                    t.times.len(),
+                    t.positions.len()
+                ));
+            }
+            let trajectory = task_plan::Trajectory {
+                joint_names: t.joint_names.clone(),
+                times: t.times.clone(),
+                positions: t.positions.clone(),
+            };
+            let (hand, object) = (s.hand.clone(), s.object.clone());
+            Ok(match s.step {
+                PlanStep::STEP_TRAJECTORY => task_plan::PlanStep::Trajectory {
+                    label: s.label.clone(),
+                    trajectory,
+                },
+                PlanStep::STEP_CLOSE_HAND => task_plan::PlanStep::CloseHand { hand, trajectory },
+                PlanStep::STEP_OPEN_HAND => task_plan::PlanStep::OpenHand { hand, trajectory },
+                PlanStep::STEP_ATTACH => task_plan::PlanStep::Attach { hand, object },
+                PlanStep::STEP_DETACH => task_plan::PlanStep::Detach { hand, object },
+                other => return Err(format!("step {k} has an unknown kind {other}")),
+            })
+        })
+        .collect()
+}
+
+/// The robot's joint values from a robot state, in model order.
+pub fn configuration_of(robot: &robots::Robot, state: &RobotState) -> planner::Result<Vec<f64>> {
+    if state.robot != robot.name() {
+        return Err(Error::InvalidInput(format!(
+            "the robot state is of '{}', this planner plans for '{}'",
+            state.robot,
+            robot.name()
+        )));
+    }
+    let mut q = robot.model.zero_config();
+    for (d, name) in robot.model.dof_names().iter().enumerate() {
+        let k = state
+            .joint_names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| Error::InvalidInput(format!("the robot state has no joint {name}")))?;
+        let v = *state.positions.get(k).ok_or_else(|| {
+            Error::InvalidInput("the robot state has fewer positions than joints".into())
+        })?;
+        if !v.is_finite() {
+            return Err(Error::InvalidInput(format!(
+                "the robot state's joint {name} is {v}"
+            )));
+        }
+        q[d] = v;
+    }
+    Ok(q)
+}
 
 fn trajectory(t: &task_plan::Trajectory) -> JointTrajectory {
     JointTrajectory {

@@ -201,35 +201,6 @@ pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
     }
 }
 
-/// The robot's joint values from a robot state, in model order.
-fn start_configuration(robot: &robots::Robot, state: &RobotState) -> planner::Result<Vec<f64>> {
-    if state.robot != robot.name() {
-        return Err(Error::InvalidInput(format!(
-            "the robot state is of '{}', this planner plans for '{}'",
-            state.robot,
-            robot.name()
-        )));
-    }
-    let mut q = robot.model.zero_config();
-    for (d, name) in robot.model.dof_names().iter().enumerate() {
-        let k = state
-            .joint_names
-            .iter()
-            .position(|n| n == name)
-            .ok_or_else(|| Error::InvalidInput(format!("the robot state has no joint {name}")))?;
-        let v = *state.positions.get(k).ok_or_else(|| {
-            Error::InvalidInput("the robot state has fewer positions than joints".into())
-        })?;
-        if !v.is_finite() {
-            return Err(Error::InvalidInput(format!(
-                "the robot state's joint {name} is {v}"
-            )));
-        }
-        q[d] = v;
-    }
-    Ok(q)
-}
-
 fn plan_task(
     robot: &robots::Robot,
     cfg: &Config,
@@ -249,7 +220,7 @@ fn plan_task(
     }
     let state = state.ok_or_else(|| Error::InvalidInput("no robot state received yet".into()))?;
     let scene = messages::scene_of(scene)?;
-    let start = start_configuration(robot, state)?;
+    let start = messages::configuration_of(robot, state)?;
     let hand = if task.hand.is_empty() {
         robot
             .hands

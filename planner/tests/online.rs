@@ -478,4 +478,24 @@ fn the_plan_command_prints_a_plan_message() {
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown object 'object9'"));
+    // check-plans: a log whose plan has no scene before it fails, naming the plan; a log
+    // line that is not JSON is an error with its line number.
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("log.jsonl");
+    let entry = serde_json::json!({"channel": "PLAN", "msg": plan});
+    std::fs::write(&log, format!("{entry}\n")).unwrap();
+    let check = |log: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_planner"))
+            .arg("check-plans")
+            .arg(log)
+            .output()
+            .unwrap()
+    };
+    let out = check(&log);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("plan 1: no scene or robot state"));
+    std::fs::write(&log, "{not json\n").unwrap();
+    let out = check(&log);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("log.jsonl:1:"));
 }

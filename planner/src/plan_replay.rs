@@ -1,0 +1,390 @@
+//! Replaying a plan as the executor and the sim bridge run it, and checking it with the
+//! `robots` crate's collision queries rather than the planner's own [`crate::world`]: a second
+//! look at what the planner promised.
+//!
+//! The robot moves through every trajectory point and every configuration between them (at a
+//! set joint resolution); objects follow the hands that hold them as the sim bridge moves them
+//! (the offset to the palm of the first hand that holds it, passed to the other hand when that
+//! one lets go). Checked at every configuration:
+//! - each step starts where the last ended, times increase, positions and velocities stay
+//!   within the model's limits;
+//! - the robot hits neither itself nor a fixed body (table, obstacle, container);
+//! - no link touches an object, except the links of a hand that grasps that object in the plan;
+//! - a held object hits no fixed body, except in the motion right after it is taken (the lift
+//!   off what it stood on) and right before it is let go (the set-down).
+
+use std::collections::BTreeSet;
+
+use nalgebra::Point3;
+use parry3d_f64::query;
+use parry3d_f64::shape::SharedShape;
+use robots::{Environment, Pose, Robot};
+
+use crate::rrt;
+use crate::scene::{BodyKind, Scene};
+use crate::task_plan::{PlanStep, Trajectory};
+use crate::{Error, Result};
+
+/// What a replay found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplayReport {
+    /// Configurations checked.
+    pub configurations: usize,
+    /// The robot's configuration at the end.
+    pub final_q: Vec<f64>,
+    /// Every object's pose at the end (robot frame), where it was let go or still held.
+    pub object_poses: Vec<(String, Pose)>,
+    /// What is wrong, each with its step; empty when the plan is sound.
+    pub problems: Vec<String>,
+}
+
+struct Object {
+    name: String,
+    shape: SharedShape,
+    pose: Pose,
+    /// (hand, the object's pose in that hand's palm frame), the first one carries it.
+    holders: Vec<(String, Pose)>,
+    /// Links of the hands that grasp it somewhere in the plan.
+    touch_links: BTreeSet<usize>,
+}
+
+/// Replays `steps` from `start` among the bodies of `scene`; see the module documentation.
+/// `resolution` is the largest joint change (radians) between checked configurations.
+/// Errors are for inputs that cannot be replayed at all (an unknown joint, hand or object, a
+/// configuration of the wrong length); what is merely wrong is in the report's `problems`.
+pub fn replay_plan(
+    robot: &Robot,
+    scene: &Scene,
+    steps: &[PlanStep],
+    start: &[f64],
+    resolution: f64,
+) -> Result<ReplayReport> {
+    robot.model.check_config(start)?;
+    let to_robot = scene.robot_base()?.inverse();
+    let mut fixed = Vec::new();
+    let mut objects: Vec<Object> = Vec::new();
+    for b in &scene.bodies {
+        let pose = to_robot * b.pose()?;
+        match b.kind {
+            BodyKind::RobotBase => {}
+            BodyKind::TargetObject => objects.push(Object {
+                name: b.name.clone(),
+                shape: robots::load_object(&b.model)?.shape,
+                pose,
+                holders: Vec::new(),
+                touch_links: BTreeSet::new(),
+            }),
+            _ => fixed.push(robots::load_object(&b.model)?.body(&b.name, pose)),
+        }
+    }
+    let fixed = Environment::from_bodies(fixed)?;
+    let object_index = |objects: &[Object], name: &str| -> Result<usize> {
+        objects
+            .iter()
+            .position(|o| o.name == name)
+            .ok_or_else(|| Error::UnknownObject {
+                name: name.to_string(),
+                known: objects
+                    .iter()
+                    .map(|o| o.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    };
+    for s in steps {
+        if let PlanStep::Attach { hand, object } | PlanStep::Detach { hand, object } = s {
+            let links = robot.hand(hand)?.links.clone();
+            let i = object_index(&objects, object)?;
+            objects[i].touch_links.extend(links);
+        }
+    }
+    // Where a held object may rest on something: the trajectory right after it is taken off
+    // its support (the first hand takes it), and the motions from the last trajectory before
+    // it is let go onto one (the last hand lets go) to that release.
+    let mut may_rest: Vec<(usize, usize)> = Vec::new();
+    let mut holding = vec![0usize; objects.len()];
+    for (k, s) in steps.iter().enumerate() {
+        let is_trajectory = |j: &usize| matches!(steps[*j], PlanStep::Trajectory { .. });
+        match s {
+            PlanStep::Attach { object, .. } => {
+                let i = object_index(&objects, object)?;
+                holding[i] += 1;
+                if holding[i] == 1 {
+                    if let Some(j) = (k + 1..steps.len()).find(is_trajectory) {
+                        may_rest.push((j, i));
+                    }
+                }
+            }
+            PlanStep::Detach { object, .. } => {
+                let i = object_index(&objects, object)?;
+                holding[i] = holding[i].saturating_sub(1);
+                if holding[i] == 0 {
+                    let from = (0..k).rev().find(is_trajectory).unwrap_or(0);
+                    may_rest.extend((from..k).map(|j| (j, i)));
+                }
+            }
+            _ => {}
+        }
+    }
+    let limits = robot.model.dof_limits();
+    let mut q = start.to_vec();
+    let mut report = ReplayReport {
+        configurations: 0,
+        final_q: Vec::new(),
+        object_poses: Vec::new(),
+        problems: Vec::new(),
+    };
+    for (k, step) in steps.iter().enumerate() {
+        let (what, trajectory) = match step {
+            PlanStep::Trajectory { label, trajectory } => (label.clone(), trajectory),
+            PlanStep::CloseHand { hand, trajectory } => (format!("closing {hand}"), trajectory),
+            PlanStep::OpenHand { hand, trajectory } => (format!("opening {hand}"), trajectory),
+            PlanStep::Attach { hand, object } => {
+                let i = object_index(&objects, object)?;
+                let palm = robot.palm_pose(hand, &q)?;
+                if objects[i].holders.iter().any(|(h, _)| h == hand) {
+                    report
+                        .problems
+                        .push(format!("step {k}: {hand} already holds {object}"));
+                }
+                let in_palm = palm.inverse() * objects[i].pose;
+                objects[i].holders.push((hand.clone(), in_palm));
+                continue;
+            }
+            PlanStep::Detach { hand, object } => {
+                let i = object_index(&objects, object)?;
+                let o = &mut objects[i];
+                if !o.holders.iter().any(|(h, _)| h == hand) {
+                    report.problems.push(format!(
+                        "step {k}: {hand} lets go of {object}, which it does not hold"
+                    ));
+                }
+                o.holders.retain(|(h, _)| h != hand);
+                if let Some((h, in_palm)) = o.holders.first_mut() {
+                    *in_palm = robot.palm_pose(h, &q)?.inverse() * o.pose;
+                }
+                continue;
+            }
+        };
+        let label = format!("step {k} ({what})");
+        let dofs = trajectory_dofs(robot, trajectory)?;
+        check_timing(trajectory, &dofs, &limits, &q, &label, &mut report.problems);
+        let dense = rrt::densify(&trajectory.positions, resolution)?;
+        let resting: Vec<usize> = may_rest
+            .iter()
+            .filter(|(j, _)| *j == k)
+            .map(|(_, i)| *i)
+            .collect();
+        for x in &dense {
+            for (&d, &v) in dofs.iter().zip(x) {
+                q[d] = v;
+            }
+            report.configurations += 1;
+            if let Some(p) = check_configuration(robot, &fixed, &mut objects, &q, &resting)? {
+                report.problems.push(format!("{label}: {p}"));
+                // One report per step: the first configuration that is wrong.
+                break;
+            }
+        }
+        // The step ends exactly at its last point.
+        if let Some(last) = trajectory.positions.last() {
+            for (&d, &v) in dofs.iter().zip(last) {
+                q[d] = v;
+            }
+        }
+    }
+    report.final_q = q;
+    report.object_poses = objects.into_iter().map(|o| (o.name, o.pose)).collect();
+    Ok(report)
+}
+
+fn trajectory_dofs(robot: &Robot, t: &Trajectory) -> Result<Vec<usize>> {
+    t.joint_names
+        .iter()
+        .map(|n| robot.model.dof_id(n).map_err(Error::from))
+        .collect()
+}
+
+/// Start, times, limits and velocities of one trajectory.
+fn check_timing(
+    t: &Trajectory,
+    dofs: &[usize],
+    limits: &[robots::Limits],
+    q: &[f64],
+    label: &str,
+    problems: &mut Vec<String>,
+) {
+    if t.times.len() != t.positions.len() || t.positions.iter().any(|p| p.len() != dofs.len()) {
+        problems.push(format!(
+            "{label}: times and positions do not match the joints"
+        ));
+        return;
+    }
+    if t.times.first().is_some_and(|&t0| t0 != 0.0) || t.times.windows(2).any(|w| w[1] <= w[0]) {
+        problems.push(format!("{label}: times do not start at 0 and increase"));
+    }
+    if let Some(first) = t.positions.first() {
+        if let Some((j, _)) = dofs
+            .iter()
+            .zip(first)
+            .find(|(&d, &v)| (q[d] - v).abs() > 1e-6)
+        {
+            problems.push(format!(
+                "{label}: does not start where the robot is (joint {j})"
+            ));
+        }
+    }
+    for (i, p) in t.positions.iter().enumerate() {
+        for (j, (&d, &v)) in dofs.iter().zip(p).enumerate() {
+            if !limits[d].contains(v, 1e-9) {
+                problems.push(format!("{label}: joint {d} at {v} is outside its limits"));
+                return;
+            }
+            if i > 0 {
+                let speed = (v - t.positions[i - 1][j]).abs() / (t.times[i] - t.times[i - 1]);
+                if speed > limits[d].velocity * (1.0 + 1e-9) {
+                    problems.push(format!(
+                        "{label}: joint {d} moves at {speed:.3} rad/s, over its limit {}",
+                        limits[d].velocity
+                    ));
+                    return;
+                }
+            }
+        }
+    }
+}
+
+/// Moves held objects with their hands and checks one configuration; `resting`: objects
+/// that may touch fixed bodies here.
+fn check_configuration(
+    robot: &Robot,
+    fixed: &Environment,
+    objects: &mut [Object],
+    q: &[f64],
+    resting: &[usize],
+) -> Result<Option<String>> {
+    let poses = robot.model.fk(q)?;
+    for o in objects.iter_mut() {
+        if let Some((hand, in_palm)) = o.holders.first() {
+            let h = robot.hand(hand)?;
+            o.pose = poses[h.palm_link] * h.palm_frame * in_palm;
+        }
+    }
+    if robot.in_collision(q, fixed)? {
+        return Ok(Some("the robot hits itself or a fixed body".to_string()));
+    }
+    for (i, o) in objects.iter().enumerate() {
+        for (l, s) in robot.collision.shapes.iter().enumerate() {
+            let Some(s) = s else { continue };
+            if o.touch_links.contains(&l) {
+                continue;
+            }
+            if query::intersection_test(&poses[l], s.as_ref(), &o.pose, o.shape.as_ref())
+                .unwrap_or(true)
+            {
+                return Ok(Some(format!(
+                    "link {} hits {}",
+                    robot.model.links[l].name, o.name
+                )));
+            }
+        }
+        if !o.holders.is_empty() && !resting.contains(&i) {
+            if let Some(&b) = fixed.intersecting(&o.shape, &o.pose, &[]).first() {
+                return Ok(Some(format!(
+                    "the held {} hits {}",
+                    o.name,
+                    fixed.bodies()[b].name
+                )));
+            }
+        }
+    }
+    Ok(None)
+}
+
+/// The position of an object's frame origin, robot frame, from a report.
+pub fn object_position(report: &ReplayReport, name: &str) -> Option<Point3<f64>> {
+    report
+        .object_poses
+        .iter()
+        .find(|(n, _)| n == name)
+        .map(|(_, p)| Point3::from(p.translation.vector))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{default_path, grasps_dir, load_grasp_set, Config};
+    use crate::task_plan::{plan_pick, Destination, PickTask};
+
+    fn scene() -> Scene {
+        Scene::read(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/pick_and_place.toml"),
+        )
+        .unwrap()
+    }
+
+    fn a_plan(robot: &Robot, scene: &Scene, start: &[f64]) -> Vec<PlanStep> {
+        let cfg = Config::read(&default_path()).unwrap();
+        let set = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
+        let task = PickTask {
+            scene,
+            object: "object2",
+            hand: "right",
+            chain: cfg.chain_for("hrp2", "right"),
+            set: &set,
+            destination: Destination::Place {
+                pose: Pose::translation(0.38, 0.0, 0.7),
+            },
+            start,
+        };
+        plan_pick(robot, &task, &cfg.params).unwrap().steps
+    }
+
+    #[test]
+    fn a_planned_pick_replays_clean_and_puts_the_object_where_asked() {
+        let robot = robots::load_robot("hrp2").unwrap();
+        let scene = scene();
+        let start = robot.named_pose("home").unwrap();
+        let steps = a_plan(&robot, &scene, &start);
+        let r = replay_plan(&robot, &scene, &steps, &start, 0.01).unwrap();
+        assert!(r.problems.is_empty(), "{:?}", r.problems);
+        assert!(r.configurations > 100);
+        let p = object_position(&r, "object2").unwrap();
+        assert!((p - Point3::new(0.38, 0.0, 0.7)).norm() < 0.005, "{p}");
+    }
+
+    #[test]
+    fn a_plan_through_an_obstacle_or_out_of_its_limits_is_reported() {
+        let robot = robots::load_robot("hrp2").unwrap();
+        let mut scene = scene();
+        let start = robot.named_pose("home").unwrap();
+        let steps = a_plan(&robot, &scene, &start);
+        // An obstacle where the plan carries the object: a large box over the place pose.
+        scene.bodies.push(crate::scene::SceneBody::new(
+            "in_the_way",
+            BodyKind::Obstacle,
+            "obstacle_box_large",
+            &Pose::translation(0.38, 0.0, 0.7),
+        ));
+        let r = replay_plan(&robot, &scene, &steps, &start, 0.01).unwrap();
+        assert!(
+            r.problems
+                .iter()
+                .any(|p| p.contains("in_the_way") || p.contains("fixed body")),
+            "{:?}",
+            r.problems
+        );
+        // A trajectory point pushed past a joint limit.
+        let mut bad = steps.clone();
+        if let PlanStep::Trajectory { trajectory, .. } = &mut bad[1] {
+            let last = trajectory.positions.len() - 1;
+            trajectory.positions[last][0] = 100.0;
+        }
+        let r = replay_plan(&robot, &self::scene(), &bad, &start, 0.01).unwrap();
+        assert!(
+            r.problems.iter().any(|p| p.contains("outside its limits")),
+            "{:?}",
+            r.problems
+        );
+    }
+}
