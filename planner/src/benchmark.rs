@@ -214,7 +214,7 @@ pub fn run_scene(
     if problem.world().collision(start).is_some() {
         return Ok(None);
     }
-    let ranking = rank(set, &planning, params)?;
+    let ranking = rank(&problem, params)?;
     // Scored: validate in rank order, timed.
     let t_val = Instant::now();
     let mut valid: HashMap<usize, bool> = HashMap::new();

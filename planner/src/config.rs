@@ -86,6 +86,9 @@ pub struct RobotSection {
     pub chains: BTreeMap<String, String>,
     /// The named pose the robot starts from in generated scenes.
     pub start_pose: Option<String>,
+    /// The link each hand's arm reaches from (hand name → link, e.g. its shoulder): "the
+    /// robot" of the scoring function's G_b. Without it, the robot's base origin.
+    pub reach_from: BTreeMap<String, String>,
     /// Where one hand hands an object over to the other (robot frame, metres): a point both
     /// hands reach with several palm orientations (docs/robots.md, the hand-over region).
     pub hand_over_point: Option<[f64; 3]>,
@@ -133,6 +136,12 @@ impl Config {
         s.c_direction = f.scoring.c2.unwrap_or(s.c_direction);
         s.c_environment = f.scoring.c3.unwrap_or(s.c_environment);
         s.neighbours = f.scoring.k.unwrap_or(s.neighbours);
+        for (robot, r) in &f.robots {
+            for (hand, link) in &r.reach_from {
+                s.reach_from
+                    .insert((robot.clone(), hand.clone()), link.clone());
+            }
+        }
         let d = &mut p.distance_map;
         d.spacing = f.distance_map.spacing.unwrap_or(d.spacing);
         d.half_angle = f

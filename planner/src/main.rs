@@ -767,7 +767,6 @@ fn rank_command(p: &ProblemArgs, as_json: bool, limit: Option<usize>) -> planner
     let t = std::time::Instant::now();
     let scene = PlanningScene::new(&l.scene, &p.object)?;
     let setup_s = t.elapsed().as_secs_f64();
-    let ranking = planner::task_plan::rank(&l.set, &scene, &l.cfg.params)?;
     let problem = planner::validation::GraspProblem::new(
         &l.robot,
         &p.hand,
@@ -776,6 +775,7 @@ fn rank_command(p: &ProblemArgs, as_json: bool, limit: Option<usize>) -> planner
         &scene,
         &l.start,
     )?;
+    let ranking = planner::task_plan::rank(&problem, &l.cfg.params)?;
     let t = std::time::Instant::now();
     let first =
         planner::validation::first_valid(&problem, &ranking.order(), &l.cfg.params.validation)?;
@@ -1075,7 +1075,15 @@ fn render_scores(p: &ProblemArgs, out: &Path) -> planner::Result<()> {
         &scene.obstacles,
         &l.cfg.params.distance_map,
     )?;
-    let ranking = planner::task_plan::rank(&l.set, &scene, &l.cfg.params)?;
+    let problem = planner::validation::GraspProblem::new(
+        &l.robot,
+        &p.hand,
+        l.chain.as_deref(),
+        &l.set,
+        &scene,
+        &l.start,
+    )?;
+    let ranking = planner::task_plan::rank(&problem, &l.cfg.params)?;
     let written = planner::render::render_scores(&scene, &map, &l.set, &ranking.scores, out)?;
     for w in written {
         println!("{}", w.display());

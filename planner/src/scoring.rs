@@ -19,10 +19,13 @@ use crate::{Error, Result};
 
 /// The coefficients of G and the neighbourhood of G_e.
 ///
-/// The defaults (c1 = 10, c2 = 0.3, c3 = 100, k = 8) were chosen on random scenes of seed 5
-/// (10 scenes each, HRP2, objects 2 and 3), never on the benchmark's seed 1: a larger c3 made
-/// scoring beat the random order more often, a larger c2 less often (docs/benchmark.md).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The defaults (c1 = 10, c2 = 3, c3 = 100, k = 8) were chosen on random scenes of seed 5,
+/// never on the benchmark's seed 1: c1 and c3 on 10 scenes each of HRP2 objects 2 and 3 (a
+/// larger c3 made scoring beat the random order more often); c2 on 20 scenes each of HRP2
+/// objects 1–3 and the Puma's object 2 once G_b was measured from the shoulder
+/// ([`ScoringParams::reach_from`]): 0.3, 1, 3 and 10 gave mean ratios 5.81–9.20 for the Puma
+/// and 14.4–22.6 for HRP2 object 3, best around 3 (docs/benchmark.md).
+#[derive(Debug, Clone, PartialEq)]
 pub struct ScoringParams {
     /// c1, the weight of G_q.
     pub c_quality: f64,
@@ -32,15 +35,19 @@ pub struct ScoringParams {
     pub c_environment: f64,
     /// k, the number of map points averaged for G_e.
     pub neighbours: usize,
+    /// Where "the robot" of G_b is, per (robot, hand): the link whose origin the arm reaches
+    /// from (its shoulder). Without an entry, the robot's base origin.
+    pub reach_from: std::collections::BTreeMap<(String, String), String>,
 }
 
 impl Default for ScoringParams {
     fn default() -> Self {
         ScoringParams {
             c_quality: 10.0,
-            c_direction: 0.3,
+            c_direction: 3.0,
             c_environment: 100.0,
             neighbours: 8,
+            reach_from: Default::default(),
         }
     }
 }

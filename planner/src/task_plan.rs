@@ -174,8 +174,11 @@ impl Ranking {
     }
 }
 
-/// Scores every grasp of `set` for the scene's target.
-pub fn rank(set: &GraspSet, scene: &PlanningScene, params: &PlannerParams) -> Result<Ranking> {
+/// Scores every grasp of the problem's set for its scene's target, seen from where the arm
+/// reaches from ([`GraspProblem::reach_origin`]).
+pub fn rank(problem: &GraspProblem, params: &PlannerParams) -> Result<Ranking> {
+    let (set, scene) = (problem.set, problem.scene);
+    let reach_from = problem.reach_origin(&params.scoring)?;
     let t = Instant::now();
     let map = distance_map::compute(
         &scene.target,
@@ -185,14 +188,7 @@ pub fn rank(set: &GraspSet, scene: &PlanningScene, params: &PlannerParams) -> Re
     )?;
     let distance_map_seconds = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    // The robot's position is its base: the origin of the robot frame.
-    let scores = score_grasps(
-        set,
-        &scene.target_pose,
-        &nalgebra::Point3::origin(),
-        &map,
-        &params.scoring,
-    )?;
+    let scores = score_grasps(set, &scene.target_pose, &reach_from, &map, &params.scoring)?;
     Ok(Ranking {
         scores,
         distance_map_seconds,
@@ -498,7 +494,7 @@ fn plan_in_rank_order(
             "the robot's current configuration collides: {r}"
         )));
     }
-    let ranking = rank(problem.set, problem.scene, params)?;
+    let ranking = rank(problem, params)?;
     let mut times = StageTimes {
         distance_map: ranking.distance_map_seconds,
         scoring: ranking.scoring_seconds,

@@ -295,7 +295,7 @@ fn the_approach_path_never_passes_through_an_obstacle() {
         &start,
     )
     .unwrap();
-    let ranking = planner::task_plan::rank(&set, &planning, &cfg.params).unwrap();
+    let ranking = planner::task_plan::rank(&problem, &cfg.params).unwrap();
     let order = ranking.order();
     let found = first_valid(&problem, &order, &cfg.params.validation).unwrap();
     let valid = found.grasp.expect("a valid grasp in the shipped scene");
@@ -424,8 +424,17 @@ fn the_same_seed_gives_the_same_ranking_and_benchmark_numbers() {
         let a = run_scene(&robot, &set, &spec, &cfg.params, &scene, seed, &start).unwrap();
         let again = run_scene(&robot, &set, &spec, &cfg.params, &scene, seed, &start).unwrap();
         let planning = PlanningScene::new(&scene, "object2").unwrap();
-        let r1 = planner::task_plan::rank(&set, &planning, &cfg.params).unwrap();
-        let r2 = planner::task_plan::rank(&set, &planning, &cfg.params).unwrap();
+        let problem = GraspProblem::new(
+            &robot,
+            "right",
+            cfg.chain_for("hrp2", "right"),
+            &set,
+            &planning,
+            &start,
+        )
+        .unwrap();
+        let r1 = planner::task_plan::rank(&problem, &cfg.params).unwrap();
+        let r2 = planner::task_plan::rank(&problem, &cfg.params).unwrap();
         assert_eq!(r1.scores, r2.scores);
         match (a, again) {
             (Some(a), Some(b)) => {
