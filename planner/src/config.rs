@@ -42,6 +42,7 @@ struct ScoringSection {
     c2: Option<f64>,
     c3: Option<f64>,
     k: Option<usize>,
+    g_e_at: Option<crate::scoring::ClearanceAt>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -89,6 +90,9 @@ pub struct RobotSection {
     /// The link each hand's arm reaches from (hand name → link, e.g. its shoulder): "the
     /// robot" of the scoring function's G_b. Without it, the robot's base origin.
     pub reach_from: BTreeMap<String, String>,
+    /// Where G_e reads the distance map for each hand (hand name → `"target"` or
+    /// `"target_and_contacts"`); without an entry, `[scoring] g_e_at`.
+    pub g_e_at: BTreeMap<String, crate::scoring::ClearanceAt>,
     /// Where one hand hands an object over to the other (robot frame, metres): a point both
     /// hands reach with several palm orientations (docs/robots.md, the hand-over region).
     pub hand_over_point: Option<[f64; 3]>,
@@ -136,10 +140,15 @@ impl Config {
         s.c_direction = f.scoring.c2.unwrap_or(s.c_direction);
         s.c_environment = f.scoring.c3.unwrap_or(s.c_environment);
         s.neighbours = f.scoring.k.unwrap_or(s.neighbours);
+        s.clearance_at = f.scoring.g_e_at.unwrap_or(s.clearance_at);
         for (robot, r) in &f.robots {
             for (hand, link) in &r.reach_from {
                 s.reach_from
                     .insert((robot.clone(), hand.clone()), link.clone());
+            }
+            for (hand, at) in &r.g_e_at {
+                s.clearance_at_by_hand
+                    .insert((robot.clone(), hand.clone()), *at);
             }
         }
         let d = &mut p.distance_map;
@@ -240,6 +249,16 @@ mod tests {
         let c = Config::read(&default_path()).unwrap();
         assert!(c.benchmark.contains_key("hrp2"));
         assert!(c.benchmark.contains_key("puma560_barrett"));
+        use crate::scoring::ClearanceAt;
+        let s = &c.params.scoring;
+        assert_eq!(
+            s.for_hand("puma560_barrett", "barrett").clearance_at,
+            ClearanceAt::TargetAndContacts
+        );
+        assert_eq!(
+            s.for_hand("hrp2", "right").clearance_at,
+            ClearanceAt::Target
+        );
     }
 
     #[test]
@@ -249,6 +268,8 @@ mod tests {
             "[motion]\nstep = -1.0",
             "[motion]\ntime_budget_s = -1.0",
             "[scoring]\nc1 = \"ten\"",
+            "[scoring]\ng_e_at = \"contacts\"",
+            "[robots.hrp2]\ng_e_at = { right = 1 }",
         ] {
             assert!(Config::from_toml(text).is_err(), "{text}");
         }

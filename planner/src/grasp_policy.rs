@@ -5,9 +5,16 @@
 //! normal along the approach direction P_d and rolled by P_r about it; it is then moved back
 //! along −P_d until it is just out of collision with the object, and its fingers are closed
 //! until each touches the object or reaches its joint limit.
+//!
+//! A hand with a support clearance (the Barrett hand, whose open fingers are longer than the
+//! objects are tall) grasps the object standing on a plane, its frame's z = 0: the hand also
+//! backs out of the plane raised by the clearance, so it stops short of a low object with its
+//! fingertips beside it instead of through the table, and a grasp whose closing fingers dip
+//! into the plane is dropped. A finger that closes to its limit without touching the object
+//! stays in its preshape.
 
 use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};
-use parry3d_f64::shape::SharedShape;
+use parry3d_f64::shape::{Cuboid, SharedShape};
 use robots::hand::LinkContact;
 use robots::Robot;
 
@@ -37,6 +44,9 @@ pub struct PolicyParams {
     pub max_backoff: f64,
     /// Finger closing step, radians.
     pub finger_step: f64,
+    /// Whether a hand's support clearance applies (the object stands on a plane); off, every
+    /// hand grasps the object floating free, as in the paper.
+    pub support_plane: bool,
 }
 
 impl Default for PolicyParams {
@@ -46,6 +56,7 @@ impl Default for PolicyParams {
             backoff_tolerance: 2e-4,
             max_backoff: 0.3,
             finger_step: 0.02,
+            support_plane: true,
         }
     }
 }
@@ -123,11 +134,24 @@ fn links_hit_object(
     links: &[usize],
     object: &SharedShape,
 ) -> robots::Result<bool> {
+    links_hit_shape(robot, hand, q, palm, links, object, &Pose::identity())
+}
+
+/// Whether any of the hand links `links`, the hand floating with its palm frame at `palm`,
+/// penetrates `shape` at `shape_pose`. A query parry cannot answer counts as a hit.
+fn links_hit_shape(
+    robot: &Robot,
+    hand: &str,
+    q: &[f64],
+    palm: &Pose,
+    links: &[usize],
+    shape: &SharedShape,
+    shape_pose: &Pose,
+) -> robots::Result<bool> {
     let poses = robot.floating_hand_poses(hand, q, palm)?;
-    let id = Pose::identity();
     Ok(links.iter().any(|&l| {
         robot.collision.shapes[l].as_ref().is_some_and(|s| {
-            parry3d_f64::query::intersection_test(&poses[l], s.as_ref(), &id, object.as_ref())
+            parry3d_f64::query::intersection_test(&poses[l], s.as_ref(), shape_pose, shape.as_ref())
                 .unwrap_or(true)
         })
     }))
@@ -143,9 +167,27 @@ fn hand_hits_object(
     links_hit_object(robot, hand, q, palm, &robot.hand(hand)?.links, object)
 }
 
+/// Half the side of the slab that stands for the support plane, metres: far larger than any
+/// hand or object, so the slab acts as a half-space below the plane.
+const SUPPORT_HALF_SIDE: f64 = 2.0;
+
+/// The plane an object stands on (its frame's z = 0), raised by the hand's clearance: a thick
+/// slab whose top is at z = `clearance`, under the grasp's target point.
+fn support_slab(target: &Point3<f64>, clearance: f64) -> (SharedShape, Pose) {
+    let h = SUPPORT_HALF_SIDE;
+    let shape = SharedShape::new(Cuboid::new(Vector3::new(h, h, h)));
+    let pose = Pose::translation(target.x, target.y, clearance - h);
+    (shape, pose)
+}
+
+/// Finger configurations checked against the support plane between the preshape and the
+/// closed hand: a finger's sweep can reach lower than either end.
+const SUPPORT_SWEEP_STEPS: usize = 8;
+
 /// Runs the policy for one grasp of `hand` on `object` (in its own frame), starting from the
 /// robot configuration `q0` (only the hand's joints matter). `None` when the hand cannot be
-/// backed out of collision within `max_backoff`.
+/// backed out of collision within `max_backoff`, or, for a hand with a support clearance, when
+/// its closing fingers touch the support plane.
 pub fn run(
     robot: &Robot,
     hand: &str,
@@ -164,12 +206,27 @@ pub fn run(
     let back = -grasp.approach.normalize();
     let at =
         |d: f64| Pose::from_parts((start.translation.vector + back * d).into(), start.rotation);
+    // An object standing on a plane: the hand backs out of the plane as well as the object, so
+    // it stops short of the object when its fingers would otherwise go through the table.
+    let support = h
+        .support_clearance
+        .filter(|_| params.support_plane)
+        .map(|c| support_slab(&grasp.target, c));
+    let hits = |q: &[f64], palm: &Pose| -> robots::Result<bool> {
+        if hand_hits_object(robot, hand, q, palm, object)? {
+            return Ok(true);
+        }
+        match &support {
+            Some((slab, pose)) => links_hit_shape(robot, hand, q, palm, &h.links, slab, pose),
+            None => Ok(false),
+        }
+    };
     // Step back until free, then bisect between the last colliding and the first free offset.
     let mut lo = 0.0;
     let mut hi = None;
     let mut d = 0.0;
     while d <= params.max_backoff {
-        if !hand_hits_object(robot, hand, &q, &at(d), object)? {
+        if !hits(&q, &at(d))? {
             hi = Some(d);
             break;
         }
@@ -180,7 +237,7 @@ pub fn run(
     if hi > 0.0 {
         while hi - lo > params.backoff_tolerance {
             let mid = 0.5 * (lo + hi);
-            if hand_hits_object(robot, hand, &q, &at(mid), object)? {
+            if hits(&q, &at(mid))? {
                 lo = mid;
             } else {
                 hi = mid;
@@ -237,6 +294,36 @@ pub fn run(
             }
         }
     }
+    // A finger that closes to its limit without touching the object holds nothing: it stays in
+    // its preshape (the Barrett fingers are driven one by one), rather than folding through
+    // the palm, which the crude link shapes allow at the limit.
+    for f in &h.fingers {
+        let limits = robot.model.joints[robot.model.dofs[f.dof]].limits;
+        let end = if f.closing > 0.0 {
+            limits.upper
+        } else {
+            limits.lower
+        };
+        let touches = contacts.iter().any(|c| f.links.contains(&c.link));
+        if !touches && (q[f.dof] - end).abs() < 1e-9 {
+            q[f.dof] = preshaped[f.dof];
+        }
+    }
+    // The fingers close away from the plane as a rule, but a link's corner can dip on the way:
+    // a grasp whose closing sweep touches the plane is not one the hand can make on a table.
+    if let Some((slab, pose)) = &support {
+        for k in 1..=SUPPORT_SWEEP_STEPS {
+            let t = k as f64 / SUPPORT_SWEEP_STEPS as f64;
+            let qt: Vec<f64> = preshaped
+                .iter()
+                .zip(&q)
+                .map(|(a, b)| a + t * (b - a))
+                .collect();
+            if links_hit_shape(robot, hand, &qt, &palm, &h.links, slab, pose)? {
+                return Ok(None);
+            }
+        }
+    }
     Ok(Some(PolicyResult {
         palm,
         backoff: hi,
@@ -248,7 +335,6 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use parry3d_f64::shape::Cuboid;
 
     #[test]
     fn palm_frame_points_along_the_approach() {
@@ -294,5 +380,85 @@ mod tests {
             }
             assert!(!hand_hits_object(&robot, &hand, &r.q, &r.palm, &object).unwrap());
         }
+    }
+
+    /// The lowest point of any link of the hand floating at `palm` in configuration `q`.
+    fn lowest_link_point(robot: &Robot, hand: &str, q: &[f64], palm: &Pose) -> f64 {
+        let poses = robot.floating_hand_poses(hand, q, palm).unwrap();
+        robot
+            .hand(hand)
+            .unwrap()
+            .links
+            .iter()
+            .filter_map(|&l| {
+                let s = robot.collision.shapes[l].as_ref()?;
+                Some(s.compute_aabb(&poses[l]).mins.z)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn barrett_from_above_on_a_standing_box_stays_above_the_plane_and_holds() {
+        let mut robot = robots::load_robot("puma560_barrett").unwrap();
+        let q0 = robot.model.zero_config();
+        // A bar 15 x 5 x 3 cm standing on the plane z = 0, lower than object 1's stem: the
+        // curled third finger rests on it and the open pair reaches 4.8 cm lower.
+        let object = SharedShape::compound(vec![(
+            Pose::translation(0.0, 0.0, 0.015),
+            SharedShape::new(Cuboid::new(Vector3::new(0.075, 0.025, 0.015))),
+        )]);
+        let h = robot.hand("barrett").unwrap();
+        let clearance = h
+            .support_clearance
+            .expect("the Barrett hand keeps a clearance");
+        let preshape = h
+            .preshapes
+            .iter()
+            .position(|p| p.name == "spread_90_f3_50")
+            .unwrap();
+        let g = GraspParams {
+            target: Point3::new(0.0, 0.0, 0.03),
+            approach: -Vector3::z(),
+            roll: 0.0,
+            preshape,
+        };
+        let params = PolicyParams::default();
+        let r = run(&robot, "barrett", &q0, &object, &g, &params)
+            .unwrap()
+            .unwrap();
+        let mut open = q0.clone();
+        let name = robot.hand("barrett").unwrap().preshapes[preshape]
+            .name
+            .clone();
+        robot
+            .hand("barrett")
+            .unwrap()
+            .apply_preshape(&robot.model, &mut open, &name)
+            .unwrap();
+        for q in [&open, &r.q] {
+            let low = lowest_link_point(&robot, "barrett", q, &r.palm);
+            assert!(low >= clearance - 1e-6, "a link reaches z = {low}");
+        }
+        let contacts: Vec<_> = r
+            .contacts
+            .iter()
+            .map(|c| crate::force_closure::Contact::new(c.contact.point2, c.contact.normal2))
+            .collect();
+        let fc = crate::force_closure::ForceClosureParams::new(Point3::new(0.0, 0.0, 0.015), 0.08);
+        let q = crate::force_closure::force_closure_quality(&contacts, &fc).unwrap();
+        assert!(q.is_force_closure && q.epsilon > 0.0, "{q:?}");
+        // Without the plane the same grasp puts the open fingers through it: the plane is what
+        // keeps them out.
+        for h in &mut robot.hands {
+            h.support_clearance = None;
+        }
+        let free = run(&robot, "barrett", &q0, &object, &g, &params)
+            .unwrap()
+            .unwrap();
+        let low = lowest_link_point(&robot, "barrett", &open, &free.palm);
+        assert!(
+            low < 0.0,
+            "without the plane the lowest link is at z = {low}"
+        );
     }
 }

@@ -22,6 +22,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use clap::{Parser, Subcommand, ValueEnum};
+use planner::grasp_policy::PolicyParams;
 use planner::grasp_set::{hex, GraspSet};
 use planner::precompute::{precompute, CandidatePolicy, PrecomputeParams, PrecomputeReport};
 use serde_json::json;
@@ -59,6 +60,11 @@ struct SamplingArgs {
     /// Friction coefficient μ.
     #[arg(long, default_value_t = 0.4)]
     mu: f64,
+    /// The paper's floating-object policy: grasp the object floating free even with a hand that
+    /// keeps a support clearance (the Barrett hand's grasps otherwise stand the object on a
+    /// plane). A user option; scripts/grasp-sets does not use it.
+    #[arg(long)]
+    no_support_plane: bool,
     /// Worker threads (default: all cores). The result does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -367,6 +373,10 @@ fn params_of(s: &SamplingArgs, policy: Policy) -> PrecomputeParams {
         policy: match policy {
             Policy::Surface => CandidatePolicy::SurfaceNormal,
             Policy::Centre => CandidatePolicy::CentreApproach,
+        },
+        policy_params: PolicyParams {
+            support_plane: !s.no_support_plane,
+            ..PolicyParams::default()
         },
         ..PrecomputeParams::default()
     }

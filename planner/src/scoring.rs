@@ -7,7 +7,8 @@
 //!   robot to the object, so that grasps whose palm faces away from the robot rank higher.
 //! - G_e: the environment clearance: the weighted average of the distance map at the k map
 //!   points nearest to the grasp's target point (a k-d tree), weights falling off with
-//!   distance.
+//!   distance; for hands configured so ([`ClearanceAt::TargetAndContacts`]), the least of
+//!   that value at the target point and at each of the grasp's contacts.
 
 use kiddo::{KdTree, SquaredEuclidean};
 use nalgebra::{Point3, Vector3};
@@ -38,6 +39,39 @@ pub struct ScoringParams {
     /// Where "the robot" of G_b is, per (robot, hand): the link whose origin the arm reaches
     /// from (its shoulder). Without an entry, the robot's base origin.
     pub reach_from: std::collections::BTreeMap<(String, String), String>,
+    /// Where G_e reads the distance map (for the hand being scored: see
+    /// [`ScoringParams::for_hand`]).
+    pub clearance_at: ClearanceAt,
+    /// Per (robot, hand), where G_e reads the map when not at [`ScoringParams::clearance_at`].
+    pub clearance_at_by_hand: std::collections::BTreeMap<(String, String), ClearanceAt>,
+}
+
+impl ScoringParams {
+    /// The parameters for scoring the grasps of `hand` of `robot`: its own
+    /// [`ClearanceAt`] when it has one.
+    pub fn for_hand(&self, robot: &str, hand: &str) -> ScoringParams {
+        let mut p = self.clone();
+        if let Some(at) = self
+            .clearance_at_by_hand
+            .get(&(robot.to_string(), hand.to_string()))
+        {
+            p.clearance_at = *at;
+        }
+        p
+    }
+}
+
+/// Where on the object G_e reads the distance map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClearanceAt {
+    /// At the target point P_t only (the paper).
+    #[default]
+    Target,
+    /// The least of the values at P_t and at each contact of the closed hand: a finger that
+    /// closes onto the object's side next to an obstacle is as blocked as a palm would be. For
+    /// hands whose fingers touch the object far from P_t (the Barrett hand's pinches).
+    TargetAndContacts,
 }
 
 impl Default for ScoringParams {
@@ -48,6 +82,8 @@ impl Default for ScoringParams {
             c_environment: 100.0,
             neighbours: 8,
             reach_from: Default::default(),
+            clearance_at: ClearanceAt::default(),
+            clearance_at_by_hand: Default::default(),
         }
     }
 }
@@ -128,7 +164,15 @@ pub fn score_grasps(
             let approach = (object_pose.rotation * g.approach).normalize();
             let quality = g.epsilon;
             let direction = approach.dot(&to_object);
-            let environment = index.clearance(&g.target, params.neighbours);
+            let at_target = index.clearance(&g.target, params.neighbours);
+            let at_contacts = g
+                .contacts
+                .iter()
+                .map(|c| index.clearance(&c.point, params.neighbours));
+            let environment = match params.clearance_at {
+                ClearanceAt::Target => at_target,
+                ClearanceAt::TargetAndContacts => at_contacts.fold(at_target, f64::min),
+            };
             GraspScore {
                 index: i,
                 quality,

@@ -188,7 +188,8 @@ pub fn rank(problem: &GraspProblem, params: &PlannerParams) -> Result<Ranking> {
     )?;
     let distance_map_seconds = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let scores = score_grasps(set, &scene.target_pose, &reach_from, &map, &params.scoring)?;
+    let scoring = params.scoring.for_hand(problem.robot.name(), &problem.hand);
+    let scores = score_grasps(set, &scene.target_pose, &reach_from, &map, &scoring)?;
     Ok(Ranking {
         scores,
         distance_map_seconds,

@@ -116,7 +116,8 @@ fn the_same_file_whatever_the_thread_count() {
 
 #[test]
 fn the_surface_policy_finds_more_force_closure_than_the_centre_policy() {
-    // The paper's claim (section II-B) for the Barrett hand on the T-shaped object.
+    // The paper's claim (section II-B) for the Barrett hand on the T-shaped object, floating
+    // free with the open preshapes, as in the paper (on its plane the T has only a few pinches).
     let robot = robots::load_robot("puma560_barrett").unwrap();
     let object = robots::load_object("object1").unwrap();
     let share = |policy| {
@@ -124,6 +125,13 @@ fn the_surface_policy_finds_more_force_closure_than_the_centre_policy() {
             spacing: 0.03,
             rolls: 4,
             policy,
+            preshapes: ["spread_0", "spread_45", "spread_90", "spread_180"]
+                .map(String::from)
+                .to_vec(),
+            policy_params: planner::grasp_policy::PolicyParams {
+                support_plane: false,
+                ..Default::default()
+            },
             ..Default::default()
         };
         precompute(&robot, "barrett", &object, &params, &|_, _| {})

@@ -175,3 +175,64 @@ fn each_term_orders_grasps_as_the_paper_says() {
     )
     .is_err());
 }
+
+#[test]
+fn with_contacts_a_finger_closing_next_to_a_wall_lowers_g_e() {
+    use planner::grasp_set::GraspContact;
+    use planner::scoring::ClearanceAt;
+    let object = cube();
+    // The wall 3 cm beyond the cube's +x face; two pinches from above (+z), the same target,
+    // one closing its fingers on the ±x faces (one of them next to the wall), one on the ±y faces.
+    let env = wall_at(0.05);
+    let map = compute(
+        &object,
+        &Pose::identity(),
+        &env,
+        &DistanceMapParams::default(),
+    )
+    .unwrap();
+    let contact = |x: f64, y: f64| GraspContact {
+        point: Point3::new(x, y, 0.0),
+        normal: Vector3::new(x, y, 0.0).normalize(),
+        link: "finger".into(),
+    };
+    let mut by_the_wall = grasp(Point3::new(0.0, 0.0, 0.02), -Vector3::z(), 0.05);
+    by_the_wall.contacts = vec![contact(0.02, 0.0), contact(-0.02, 0.0)];
+    let mut free = grasp(Point3::new(0.0, 0.0, 0.02), -Vector3::z(), 0.05);
+    free.contacts = vec![contact(0.0, 0.02), contact(0.0, -0.02)];
+    let set = set_of(vec![by_the_wall, free]);
+    let robot = Point3::new(0.0, -1.0, 0.0);
+    let with_contacts = ScoringParams {
+        clearance_at: ClearanceAt::TargetAndContacts,
+        ..Default::default()
+    };
+    let s = score_grasps(&set, &Pose::identity(), &robot, &map, &with_contacts).unwrap();
+    assert_eq!(s[0].index, 1, "{s:?}");
+    assert!((s[1].environment - 0.03).abs() < 1e-6, "{s:?}");
+    assert!(s[0].environment > 0.1, "{s:?}");
+    // The paper's G_e reads the map at the target only: both grasps score the same.
+    let at_target = score_grasps(
+        &set,
+        &Pose::identity(),
+        &robot,
+        &map,
+        &ScoringParams::default(),
+    )
+    .unwrap();
+    assert_eq!(at_target[0].environment, at_target[1].environment);
+    assert!(at_target[0].environment > 0.1, "{at_target:?}");
+    // Configured per hand, `for_hand` picks it for that hand only.
+    let mut p = ScoringParams::default();
+    p.clearance_at_by_hand.insert(
+        ("puma560_barrett".into(), "barrett".into()),
+        ClearanceAt::TargetAndContacts,
+    );
+    assert_eq!(
+        p.for_hand("puma560_barrett", "barrett").clearance_at,
+        ClearanceAt::TargetAndContacts
+    );
+    assert_eq!(
+        p.for_hand("hrp2", "right").clearance_at,
+        ClearanceAt::Target
+    );
+}

@@ -58,6 +58,12 @@ pub struct HandConfig {
     pub fingers: Vec<FingerConfig>,
     /// Preshapes.
     pub preshapes: Vec<PreshapeConfig>,
+    /// Clearance (metres) the hand keeps above the plane the object stands on (its frame's
+    /// z = 0) while grasps are precomputed. A hand whose open fingers are longer than the
+    /// object is tall needs it, or its grasps from above put the fingers through the table;
+    /// absent, the object floats free (the paper's policy).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support_clearance: Option<f64>,
 }
 
 /// The whole robot configuration file.

@@ -50,6 +50,9 @@ pub struct Hand {
     pub links: Vec<usize>,
     /// Preshapes.
     pub preshapes: Vec<Preshape>,
+    /// Clearance kept above the plane an object stands on when its grasps are precomputed
+    /// (see [`crate::config::HandConfig::support_clearance`]); `None`: no plane.
+    pub support_clearance: Option<f64>,
 }
 
 /// A contact between a hand link and an object.
@@ -142,7 +145,15 @@ impl Hand {
                 values,
             });
         }
+        if let Some(c) = cfg.support_clearance {
+            if !(c.is_finite() && c >= 0.0) {
+                return Err(RobotError::Input(format!(
+                    "hand '{name}': support_clearance must be finite and non-negative, got {c}"
+                )));
+            }
+        }
         Ok(Hand {
+            support_clearance: cfg.support_clearance,
             name: name.to_string(),
             chain: cfg.chain.clone(),
             palm_link,

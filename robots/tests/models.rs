@@ -96,7 +96,8 @@ fn barrett_hand_couplings() {
         assert!((mm.offset - 42f64.to_radians()).abs() < 1e-12);
     }
     assert_eq!(m.dof(), 6 + 4);
-    assert_eq!(r.hand("barrett").unwrap().preshapes.len(), 4);
+    // Four open spreads and four with the third finger curled (pinches of low objects).
+    assert_eq!(r.hand("barrett").unwrap().preshapes.len(), 8);
 }
 
 #[test]
