@@ -733,6 +733,24 @@ struct Loaded {
     start: Vec<f64>,
 }
 
+impl Loaded {
+    /// The grasp problem of `hand` in `scene`, from the loaded robot, set, chain and start.
+    fn problem<'a>(
+        &'a self,
+        hand: &str,
+        scene: &'a PlanningScene,
+    ) -> planner::Result<planner::validation::GraspProblem<'a>> {
+        planner::validation::GraspProblem::new(
+            &self.robot,
+            hand,
+            self.chain.as_deref(),
+            &self.set,
+            scene,
+            &self.start,
+        )
+    }
+}
+
 fn load(p: &ProblemArgs) -> planner::Result<Loaded> {
     let cfg = Config::read(&p.setup.config)?;
     let robot = robots::load_robot(&p.robot)?;
@@ -777,14 +795,7 @@ fn rank_command(p: &ProblemArgs, as_json: bool, limit: Option<usize>) -> planner
     let t = std::time::Instant::now();
     let scene = PlanningScene::new(&l.scene, &p.object)?;
     let setup_s = t.elapsed().as_secs_f64();
-    let problem = planner::validation::GraspProblem::new(
-        &l.robot,
-        &p.hand,
-        l.chain.as_deref(),
-        &l.set,
-        &scene,
-        &l.start,
-    )?;
+    let problem = l.problem(&p.hand, &scene)?;
     let ranking = planner::task_plan::rank(&problem, &l.cfg.params)?;
     let t = std::time::Instant::now();
     let first =
@@ -1085,14 +1096,7 @@ fn render_scores(p: &ProblemArgs, out: &Path) -> planner::Result<()> {
         &scene.obstacles,
         &l.cfg.params.distance_map,
     )?;
-    let problem = planner::validation::GraspProblem::new(
-        &l.robot,
-        &p.hand,
-        l.chain.as_deref(),
-        &l.set,
-        &scene,
-        &l.start,
-    )?;
+    let problem = l.problem(&p.hand, &scene)?;
     let ranking = planner::task_plan::rank(&problem, &l.cfg.params)?;
     let written = planner::render::render_scores(&scene, &map, &l.set, &ranking.scores, out)?;
     for w in written {
