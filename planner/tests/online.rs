@@ -508,3 +508,28 @@ fn the_plan_command_prints_a_plan_message() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("log.jsonl:1:"));
 }
+
+#[test]
+fn output_into_a_reader_that_quits_early_ends_quietly() {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    // `planner grasps show SET --json | head -c 16`: the reader closes the pipe after 16 bytes of
+    // the set's 1.5 MB; the planner must end by SIGPIPE like other Unix tools, without a panic.
+    let set = grasps_dir().join("hrp2_right_object1.grasps");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args(["grasps", "show", "--json"])
+        .arg(&set)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // The read end was dropped with the statement above: the pipe is closed while the planner
+    // still has most of the set to print.
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    use std::os::unix::process::ExitStatusExt;
+    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "{:?}", out.status);
+}
