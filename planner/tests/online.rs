@@ -514,7 +514,7 @@ fn output_into_a_reader_that_quits_early_ends_quietly() {
     use std::io::Read;
     use std::process::{Command, Stdio};
     // `planner grasps show SET --json | head -c 16`: the reader closes the pipe after 16 bytes of
-    // the set's 1.5 MB; the planner must end by SIGPIPE like other Unix tools, without a panic.
+    // the set's 0.8 MB; the planner must end by SIGPIPE like other Unix tools, without a panic.
     let set = grasps_dir().join("hrp2_right_object1.grasps");
     let mut child = Command::new(env!("CARGO_BIN_EXE_planner"))
         .args(["grasps", "show", "--json"])
