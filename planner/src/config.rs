@@ -26,6 +26,15 @@ pub fn grasps_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("grasps")
 }
 
+/// Where `planner serve` keeps the grasp sets it computes because a shipped one is missing or
+/// out of date: `build/grasp-cache/` at the top of the repository (derived data, not tracked).
+pub fn grasp_cache_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("build")
+        .join("grasp-cache")
+}
+
 /// The grasp set of `robot`'s `hand` on `object` from `dir` (files named
 /// `ROBOT_HAND_OBJECT.grasps`, as `scripts/grasp-sets` writes them), checked against the
 /// current models' hashes.
@@ -96,6 +105,9 @@ pub struct RobotSection {
     /// Where one hand hands an object over to the other (robot frame, metres): a point both
     /// hands reach with several palm orientations (docs/robots.md, the hand-over region).
     pub hand_over_point: Option<[f64; 3]>,
+    /// The surface-sampling grid of this robot's grasp sets, metres (default 0.02, OpenRAVE's):
+    /// what `planner precompute` and `planner serve` use when they compute a set.
+    pub grid_spacing: Option<f64>,
 }
 
 /// One robot's benchmark: the hand and the scenes.
@@ -198,6 +210,15 @@ impl Config {
         for b in f.benchmark.values() {
             b.scenes.check()?;
         }
+        for (robot, r) in &f.robots {
+            if let Some(g) = r.grid_spacing {
+                if !(g.is_finite() && g > 0.0) {
+                    return Err(Error::InvalidInput(format!(
+                        "robots.{robot}.grid_spacing must be positive, got {g}"
+                    )));
+                }
+            }
+        }
         Ok(Config {
             params: p,
             robots: f.robots,
@@ -231,6 +252,16 @@ impl Config {
             .map(|[x, y, z]| nalgebra::Point3::new(x, y, z))
     }
 
+    /// The parameters `robot`'s grasp sets are computed with: the defaults of
+    /// [`crate::precompute::PrecomputeParams`] with the robot's `grid_spacing`.
+    pub fn precompute_params(&self, robot: &str) -> crate::precompute::PrecomputeParams {
+        let mut p = crate::precompute::PrecomputeParams::default();
+        if let Some(g) = self.robots.get(robot).and_then(|r| r.grid_spacing) {
+            p.spacing = g;
+        }
+        p
+    }
+
     /// The named start pose of `robot` ("home" unless configured).
     pub fn start_pose(&self, robot: &str) -> &str {
         self.robots
@@ -259,6 +290,8 @@ mod tests {
             s.for_hand("hrp2", "right").clearance_at,
             ClearanceAt::Target
         );
+        assert_eq!(c.precompute_params("puma560_barrett").spacing, 0.01);
+        assert_eq!(c.precompute_params("hrp2").spacing, 0.02);
     }
 
     #[test]
@@ -270,6 +303,7 @@ mod tests {
             "[scoring]\nc1 = \"ten\"",
             "[scoring]\ng_e_at = \"contacts\"",
             "[robots.hrp2]\ng_e_at = { right = 1 }",
+            "[robots.hrp2]\ngrid_spacing = 0.0",
         ] {
             assert!(Config::from_toml(text).is_err(), "{text}");
         }

@@ -48,9 +48,10 @@ enum Policy {
 
 #[derive(clap::Args, Debug, Clone)]
 struct SamplingArgs {
-    /// Ray-grid spacing, metres.
-    #[arg(long, default_value_t = 0.02)]
-    spacing: f64,
+    /// Ray-grid spacing, metres (default: the robot's `grid_spacing` in the configuration,
+    /// else 0.02).
+    #[arg(long)]
+    spacing: Option<f64>,
     /// Roll bins over [0, 2π).
     #[arg(long, default_value_t = 8)]
     rolls: u32,
@@ -68,6 +69,9 @@ struct SamplingArgs {
     /// Worker threads (default: all cores). The result does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Planner configuration (TOML): the robot's `grid_spacing`.
+    #[arg(long, default_value_os_t = planner::config::default_path())]
+    config: PathBuf,
 }
 
 #[derive(Subcommand, Debug)]
@@ -90,6 +94,10 @@ enum Command {
         /// Status messages per second besides those on every change.
         #[arg(long, default_value_t = 1.0)]
         status_rate: f64,
+        /// Where grasp sets missing from --grasps (or made for other models) are computed to
+        /// and kept.
+        #[arg(long, default_value_os_t = planner::config::grasp_cache_dir())]
+        grasp_cache: PathBuf,
         #[command(flatten)]
         setup: SetupArgs,
     },
@@ -378,9 +386,10 @@ fn main() {
     }
 }
 
-fn params_of(s: &SamplingArgs, policy: Policy) -> PrecomputeParams {
-    PrecomputeParams {
-        spacing: s.spacing,
+fn params_of(s: &SamplingArgs, robot: &str, policy: Policy) -> planner::Result<PrecomputeParams> {
+    let configured = Config::read(&s.config)?.precompute_params(robot);
+    Ok(PrecomputeParams {
+        spacing: s.spacing.unwrap_or(configured.spacing),
         rolls: s.rolls,
         preshapes: s.preshapes.clone(),
         mu: s.mu,
@@ -392,8 +401,8 @@ fn params_of(s: &SamplingArgs, policy: Policy) -> PrecomputeParams {
             support_plane: !s.no_support_plane,
             ..PolicyParams::default()
         },
-        ..PrecomputeParams::default()
-    }
+        ..configured
+    })
 }
 
 fn with_threads<T: Send>(
@@ -468,6 +477,7 @@ fn run(cli: Cli) -> planner::Result<()> {
             objects,
             scene_max_age,
             status_rate,
+            grasp_cache,
             setup,
         } => {
             if !(scene_max_age.is_finite() && scene_max_age > 0.0) {
@@ -480,6 +490,7 @@ fn run(cli: Cli) -> planner::Result<()> {
                 robot,
                 config: setup.config,
                 grasps: setup.grasps,
+                grasp_cache,
                 objects,
                 scene_max_age: std::time::Duration::from_secs_f64(scene_max_age),
                 status_rate,
@@ -558,7 +569,7 @@ fn run(cli: Cli) -> planner::Result<()> {
             policy,
             sampling,
         } => {
-            let params = params_of(&sampling, policy);
+            let params = params_of(&sampling, &robot, policy)?;
             let (set, report) = compute(&robot, &hand, &object, &params, sampling.threads)?;
             set.write_to(&out)?;
             println!(
@@ -615,7 +626,7 @@ fn run(cli: Cli) -> planner::Result<()> {
             for object in &objects {
                 let mut shares = Vec::new();
                 for policy in [Policy::Surface, Policy::Centre] {
-                    let params = params_of(&sampling, policy);
+                    let params = params_of(&sampling, &robot, policy)?;
                     let (_, r) = compute(&robot, &hand, object, &params, sampling.threads)?;
                     println!(
                         "| {object} | {policy:?} | {} | {} | {:.1} % |",

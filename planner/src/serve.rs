@@ -26,6 +26,9 @@ pub struct ServeOptions {
     pub config: PathBuf,
     /// The grasp-set directory.
     pub grasps: PathBuf,
+    /// Where grasp sets computed at start-up are kept (a set missing from `grasps` or made
+    /// for other models).
+    pub grasp_cache: PathBuf,
     /// The objects whose grasp sets are loaded at start-up.
     pub objects: Vec<String>,
     /// A task fails when the newest scene is older than this.
@@ -66,6 +69,43 @@ impl Planner {
     }
 }
 
+/// Computes the grasp set of `hand` on `object` with the robot's configured parameters, or
+/// loads it from the cache if an earlier start computed it; the status reports its progress
+/// (sets `done` of `total` before it) twice a second.
+#[allow(clippy::too_many_arguments)]
+fn compute_grasp_set(
+    p: &mut Planner,
+    opts: &ServeOptions,
+    cfg: &Config,
+    robot: &robots::Robot,
+    hand: &str,
+    object: &str,
+    done: usize,
+    total: usize,
+) -> planner::Result<GraspSet> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let model = robots::load_object(object)?;
+    let params = cfg.precompute_params(&opts.robot);
+    let cache = planner::GraspCache::new(&opts.grasp_cache);
+    let (finished, of) = (AtomicUsize::new(0), AtomicUsize::new(1));
+    let progress = |k: usize, n: usize| {
+        finished.store(k, Ordering::Relaxed);
+        of.store(n.max(1), Ordering::Relaxed);
+    };
+    std::thread::scope(|s| {
+        let work = s
+            .spawn(|| planner::precompute::cached(&cache, robot, hand, &model, &params, &progress));
+        while !work.is_finished() {
+            let part = finished.load(Ordering::Relaxed) as f32 / of.load(Ordering::Relaxed) as f32;
+            p.status.progress = ((done as f32 + part) / total.max(1) as f32).min(1.0);
+            p.publish_status();
+            std::thread::sleep(Duration::from_millis(500));
+        }
+        work.join()
+            .unwrap_or_else(|_| Err(Error::InvalidInput("grasp-set computation panicked".into())))
+    })
+}
+
 /// Runs the process until it is killed.
 pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
     let lcm = Lcm::new(opts.lcm_url.as_deref()).map_err(lcm_error)?;
@@ -87,19 +127,40 @@ pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
     let _handler = lcm.spawn_handler(Duration::from_millis(20));
     let cfg = Config::read(&opts.config)?;
     let robot = robots::load_robot(&opts.robot)?;
-    // Grasp sets of every hand on every object, loaded once.
+    // Grasp sets of every hand on every object, loaded once; one that is missing or was made for
+    // other models is computed (into the cache, never over the shipped file).
     p.set_state(PlannerStatus::STATE_LOADING, "");
     let mut sets: BTreeMap<(String, String), GraspSet> = BTreeMap::new();
     let total = robot.hands.len() * opts.objects.len();
+    let mut done = 0;
     for hand in &robot.hands {
         for object in &opts.objects {
-            match load_grasp_set(&opts.grasps, &opts.robot, &hand.name, object) {
+            let set = match load_grasp_set(&opts.grasps, &opts.robot, &hand.name, object) {
+                Ok(set) => Ok(set),
+                Err(e) => {
+                    let why = format!(
+                        "computing the grasp set of {} on {object}, or taking it from the cache: the shipped one cannot be used: {e}",
+                        hand.name
+                    );
+                    tracing::warn!("{why}");
+                    eprintln!("planner: {why}");
+                    p.set_state(PlannerStatus::STATE_LOADING, &why);
+                    compute_grasp_set(&mut p, opts, &cfg, &robot, &hand.name, object, done, total)
+                }
+            };
+            match set {
                 Ok(set) => {
                     sets.insert((hand.name.clone(), object.clone()), set);
                 }
-                Err(e) => tracing::warn!("no grasp set for {} on {object}: {e}", hand.name),
+                Err(e) => {
+                    let why = format!("no grasp set for {} on {object}: {e}", hand.name);
+                    tracing::warn!("{why}");
+                    eprintln!("planner: {why}");
+                    p.status.reason = why;
+                }
             }
-            p.status.progress = (sets.len() as f32 / total.max(1) as f32).min(1.0);
+            done += 1;
+            p.status.progress = (done as f32 / total.max(1) as f32).min(1.0);
             p.publish_status();
         }
     }

@@ -113,16 +113,21 @@ fn publish(ns: &Netns, messages: &[(&str, Vec<u8>)]) {
 }
 
 fn start_planner(ns: &Netns) -> (KillOnDrop, Lines) {
+    start_planner_with(ns, &[])
+}
+
+fn start_planner_with(ns: &Netns, extra: &[&std::ffi::OsStr]) -> (KillOnDrop, Lines) {
     let mut child = ns
         .command(built_bin("planner"))
         .args(["serve", "--robot", "hrp2", "--objects", "object2"])
         .args(["--lcm-url", TEST_LCM_URL])
+        .args(extra)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let err = lines_of(child.stderr.take().unwrap());
-    wait_for_line(&err, "planner: serving", Duration::from_secs(60)).expect("the planner starts");
+    wait_for_line(&err, "planner: serving", Duration::from_secs(300)).expect("the planner starts");
     (KillOnDrop(child), err)
 }
 
@@ -305,4 +310,78 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
         ],
     );
     next(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 6);
+}
+
+#[test]
+fn a_missing_grasp_set_is_computed_at_start_up_with_progress_and_kept() {
+    let ns = Netns::new("plgc").unwrap();
+    let mut echo = ns
+        .command(built_bin("lcmtool"))
+        .args(["echo", "PLAN|PLANNER_STATUS", "--lcm-url", TEST_LCM_URL])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let out = lines_of(echo.stdout.take().unwrap());
+    let _echo = KillOnDrop(echo);
+    // The left hand's set is there; the right hand's is missing.
+    let grasps = tempfile::tempdir().unwrap();
+    let cache = tempfile::tempdir().unwrap();
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../planner/grasps");
+    std::fs::copy(
+        shipped.join("hrp2_left_object2.grasps"),
+        grasps.path().join("hrp2_left_object2.grasps"),
+    )
+    .unwrap();
+    let args = [
+        std::ffi::OsStr::new("--grasps"),
+        grasps.path().as_os_str(),
+        std::ffi::OsStr::new("--grasp-cache"),
+        cache.path().as_os_str(),
+    ];
+    let (planner, err) = start_planner_with(&ns, &args);
+    // While it computes, the status says which set and why, with progress between 0 and 1.
+    let loading = next(&out, 5, |ch, m| {
+        let p = m["progress"].as_f64().unwrap_or(0.0);
+        ch == "PLANNER_STATUS"
+            && m["state"] == PlannerStatus::STATE_LOADING as i64
+            && m["reason"].as_str().unwrap_or("").starts_with("computing")
+            && p > 0.0
+            && p < 1.0
+    });
+    let reason = loading["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("grasp set of right on object2") && reason.contains("hrp2_right_object2"),
+        "{reason}"
+    );
+    let cached: Vec<_> = std::fs::read_dir(cache.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(cached.len(), 1, "one set computed into the cache");
+    // With the configured parameters it is the very set that scripts/grasp-sets ships.
+    assert!(
+        std::fs::read(&cached[0]).unwrap()
+            == std::fs::read(shipped.join("hrp2_right_object2.grasps")).unwrap(),
+        "the computed set differs from the shipped one"
+    );
+    // The computed set plans like the shipped one.
+    publish(
+        &ns,
+        &[
+            (
+                "MOCAP_SCENE",
+                scene(pose(0.40, -0.15, 0.7), 0.65).encode().unwrap(),
+            ),
+            ("ROBOT_STATE", home_state().encode().unwrap()),
+            ("TASK_REQUEST", task(1, "object2").encode().unwrap()),
+        ],
+    );
+    next(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 1);
+    drop((planner, err));
+    // Started again, the planner takes the set from the cache: nothing new is written, and the
+    // shipped directory is never written to.
+    let (_planner, _err) = start_planner_with(&ns, &args);
+    assert_eq!(std::fs::read_dir(cache.path()).unwrap().count(), 1);
+    assert_eq!(std::fs::read_dir(grasps.path()).unwrap().count(), 1);
 }
