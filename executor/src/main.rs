@@ -13,8 +13,6 @@
 mod messages;
 mod serve;
 
-use std::io::IsTerminal;
-
 use clap::{Parser, Subcommand};
 
 #[derive(Parser, Debug)]
@@ -35,14 +33,7 @@ enum Command {
 }
 
 fn main() {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::stderr().is_terminal())
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .init();
+    cli_support::init_logging("info");
     let result = match Cli::parse().command {
         Command::Serve(args) => serve::serve(args),
     };

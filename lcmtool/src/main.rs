@@ -85,25 +85,10 @@ enum Command {
     },
 }
 
-/// Output piped into a reader that quits early (`| head`) ends the process quietly, as with
-/// other Unix tools, instead of a panic in `println!` (Rust ignores SIGPIPE by default).
-fn die_quietly_on_broken_pipe() {
-    // SAFETY: restoring the default disposition of a signal has no memory-safety conditions.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
-    }
-}
-
 fn main() {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
-        )
-        .init();
+    cli_support::init_logging("warn");
     let cli = Cli::parse();
-    die_quietly_on_broken_pipe();
+    cli_support::end_quietly_on_broken_pipe();
     if let Err(e) = run(cli) {
         eprintln!("lcmtool: {e}");
         std::process::exit(1);

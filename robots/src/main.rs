@@ -376,24 +376,10 @@ fn parse_placement(spec: &str) -> Result<(&str, robots::Pose)> {
     ))
 }
 
-/// Output piped into a reader that quits early (`| head`) ends the process quietly, as with
-/// other Unix tools, instead of a panic in `println!` (Rust ignores SIGPIPE by default).
-fn die_quietly_on_broken_pipe() {
-    // SAFETY: restoring the default disposition of a signal has no memory-safety conditions.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
-    }
-}
-
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    cli_support::init_logging("warn");
     let cli = Cli::parse();
-    die_quietly_on_broken_pipe();
+    cli_support::end_quietly_on_broken_pipe();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
