@@ -171,6 +171,44 @@ impl CollisionModel {
             .map(|s| s.compute_aabb(pose))
     }
 
+    /// World AABBs of the links at `poses` (`None` for a link without geometry), computed once
+    /// for the many pair tests of one configuration ([`CollisionModel::links_intersect_with`]).
+    pub fn link_aabbs(&self, poses: &[Pose]) -> Vec<Option<Aabb>> {
+        self.shapes
+            .iter()
+            .zip(poses)
+            .map(|(s, p)| s.as_ref().map(|s| s.compute_aabb(p)))
+            .collect()
+    }
+
+    /// [`CollisionModel::links_intersect`] with the links' world AABBs from
+    /// [`CollisionModel::link_aabbs`] of the same `poses`.
+    pub fn links_intersect_with(
+        &self,
+        poses: &[Pose],
+        aabbs: &[Option<Aabb>],
+        a: usize,
+        b: usize,
+    ) -> bool {
+        let (Some(Some(box_a)), Some(Some(box_b))) = (aabbs.get(a), aabbs.get(b)) else {
+            return false;
+        };
+        if !box_a.intersects(box_b) {
+            return false;
+        }
+        match (
+            self.shapes.get(a).and_then(|s| s.as_ref()),
+            self.shapes.get(b).and_then(|s| s.as_ref()),
+            poses.get(a),
+            poses.get(b),
+        ) {
+            (Some(sa), Some(sb), Some(pa), Some(pb)) => {
+                query::intersection_test(pa, sa.as_ref(), pb, sb.as_ref()).unwrap_or(false)
+            }
+            _ => false,
+        }
+    }
+
     /// True when links `a` and `b` intersect at the given link poses.
     /// Out-of-range indices count as no intersection.
     pub fn links_intersect(&self, poses: &[Pose], a: usize, b: usize) -> bool {
@@ -222,10 +260,11 @@ impl CollisionModel {
 
     /// The link pairs among `pairs` that intersect.
     pub fn colliding_pairs(&self, poses: &[Pose], pairs: &[(usize, usize)]) -> Vec<(usize, usize)> {
+        let aabbs = self.link_aabbs(poses);
         pairs
             .iter()
             .copied()
-            .filter(|&(a, b)| self.links_intersect(poses, a, b))
+            .filter(|&(a, b)| self.links_intersect_with(poses, &aabbs, a, b))
             .collect()
     }
 }

@@ -247,10 +247,11 @@ impl Robot {
     /// True when `q` is in self-collision.
     pub fn in_self_collision(&self, q: &[f64]) -> Result<bool> {
         let poses = self.model.fk(q)?;
+        let aabbs = self.collision.link_aabbs(&poses);
         Ok(self
             .self_pairs
             .iter()
-            .any(|&(a, b)| self.collision.links_intersect(&poses, a, b)))
+            .any(|&(a, b)| self.collision.links_intersect_with(&poses, &aabbs, a, b)))
     }
 
     /// (link, body) pairs in collision between the robot at `q` and the environment; links in
@@ -293,10 +294,11 @@ impl Robot {
     /// True when the robot at `q` hits the environment or itself.
     pub fn in_collision(&self, q: &[f64], env: &Environment) -> Result<bool> {
         let poses = self.model.fk(q)?;
+        let aabbs = self.collision.link_aabbs(&poses);
         if self
             .self_pairs
             .iter()
-            .any(|&(a, b)| self.collision.links_intersect(&poses, a, b))
+            .any(|&(a, b)| self.collision.links_intersect_with(&poses, &aabbs, a, b))
         {
             return Ok(true);
         }
