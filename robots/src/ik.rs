@@ -1,13 +1,13 @@
 //! Inverse kinematics: damped least squares with joint limits and seeded random restarts for
 //! any chain, and the closed-form Puma 560 solver for chains marked `solver = "puma560"`.
 
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{Matrix6, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{Result, RobotError};
 use crate::kinematics::{Chain, ChainSolver};
-use crate::model::Model;
+use crate::model::{JointKind, Model};
 use crate::puma_ik::{expand_within_limits, PumaDh};
 use crate::Pose;
 
@@ -195,6 +195,40 @@ fn solve_puma(
     Ok(out)
 }
 
+/// Where the chain's first moving joint is (its origin does not move with it), and how far
+/// from there the tool can ever be: the sum of the distances between consecutive joint frames,
+/// plus the prismatic travel, plus the tool's offset (the triangle inequality). `None` for a
+/// chain without moving joints.
+fn reach_bound(
+    model: &Model,
+    chain: &Chain,
+    start: &[f64],
+    tool: &Pose,
+) -> Result<Option<(Vector3<f64>, f64)>> {
+    let Some(first) = chain
+        .path
+        .iter()
+        .position(|&j| model.joints[j].kind != JointKind::Fixed)
+    else {
+        return Ok(None);
+    };
+    let j0 = &model.joints[chain.path[first]];
+    let shoulder = (model.link_pose(start, j0.parent)? * j0.origin)
+        .translation
+        .vector;
+    let mut reach = tool.translation.vector.norm();
+    for (k, &j) in chain.path.iter().enumerate().skip(first) {
+        let joint = &model.joints[j];
+        if k > first {
+            reach += joint.origin.translation.vector.norm();
+        }
+        if joint.kind == JointKind::Prismatic {
+            reach += joint.limits.lower.abs().max(joint.limits.upper.abs());
+        }
+    }
+    Ok(reach.is_finite().then_some((shoulder, reach)))
+}
+
 fn solve_numeric(
     model: &Model,
     chain: &Chain,
@@ -202,6 +236,18 @@ fn solve_numeric(
     start: &[f64],
     opts: &IkOptions,
 ) -> Result<Vec<IkSolution>> {
+    // A target farther than the chain can ever reach fails at once, not after every restart.
+    if let Some((shoulder, reach)) = reach_bound(model, chain, start, &opts.tool)? {
+        let distance = (target.translation.vector - shoulder).norm();
+        if distance > reach + opts.position_tolerance {
+            return Err(RobotError::Unreachable {
+                chain: chain.name.clone(),
+                reason: format!(
+                    "the target is {distance:.3} m from the chain's first joint, beyond its reach of {reach:.3} m"
+                ),
+            });
+        }
+    }
     let base = model.link_pose(start, chain.base)?;
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let limits: Vec<_> = chain

@@ -146,9 +146,19 @@ fn unreachable_pose_is_a_clear_error() {
         restarts: 5,
         ..Default::default()
     };
+    // Beyond the arm's length: refused at once, saying how far.
     match r.ik("right_arm", &far, &r.model.zero_config(), &opts) {
         Err(RobotError::Unreachable { chain, reason }) => {
             assert_eq!(chain, "right_arm");
+            assert!(reason.contains("beyond its reach"), "{reason}");
+        }
+        other => panic!("expected Unreachable, got {other:?}"),
+    }
+    // Within the arm's length but behind the robot's back: the solver tries and says how close
+    // it came.
+    let behind = Pose::translation(-0.25, -0.2, 0.9);
+    match r.ik("right_arm", &behind, &r.model.zero_config(), &opts) {
+        Err(RobotError::Unreachable { reason, .. }) => {
             assert!(reason.contains("position error"), "{reason}");
         }
         other => panic!("expected Unreachable, got {other:?}"),
@@ -302,4 +312,36 @@ fn hrp2_reaches_the_table_top() {
         failures.is_empty(),
         "unreachable table points: {failures:?}"
     );
+}
+
+#[test]
+fn the_reach_limit_never_refuses_a_pose_the_arm_reaches() {
+    // Every tip pose of a random configuration is within the chain's reach bound: the solver
+    // may or may not find it from its starts, but never refuses it as too far.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for (robot, chain) in [
+        ("hrp2", "right_arm"),
+        ("hrp2", "right_arm_chest"),
+        ("hrp2", "left_arm"),
+    ] {
+        let r = load_robot(robot).unwrap();
+        let c = r.chain(chain).unwrap().clone();
+        let opts = IkOptions {
+            restarts: 0,
+            max_iterations: 1,
+            ..Default::default()
+        };
+        for _ in 0..300 {
+            let q = random_chain_config(&r, chain, &mut rng);
+            let tip = r.model.link_pose(&q, c.tip).unwrap();
+            if let Err(RobotError::Unreachable { reason, .. }) =
+                r.ik(chain, &tip, &r.model.zero_config(), &opts)
+            {
+                assert!(
+                    !reason.contains("beyond its reach"),
+                    "{chain} {q:?}: {reason}"
+                );
+            }
+        }
+    }
 }
