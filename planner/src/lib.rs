@@ -38,6 +38,7 @@ pub mod error;
 pub mod force_closure;
 pub mod grasp_policy;
 pub mod grasp_set;
+pub mod object_follow;
 pub mod plan_replay;
 pub mod plot;
 pub mod precompute;

@@ -4,8 +4,7 @@
 //!
 //! The robot moves through every trajectory point and every configuration between them (at a
 //! set joint resolution); objects follow the hands that hold them as the sim bridge moves them
-//! (the offset to the palm of the first hand that holds it, passed to the other hand when that
-//! one lets go). Checked at every configuration:
+//! ([`crate::object_follow`]). Checked at every configuration:
 //! - each step starts where the last ended, times increase, positions and velocities stay
 //!   within the model's limits;
 //! - the robot hits neither itself nor a fixed body (table, obstacle, container);
@@ -20,6 +19,7 @@ use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
 use robots::{Environment, Pose, Robot};
 
+use crate::object_follow::FollowedObject;
 use crate::rrt;
 use crate::scene::{BodyKind, Scene};
 use crate::task_plan::{PlanStep, Trajectory};
@@ -41,9 +41,8 @@ pub struct ReplayReport {
 struct Object {
     name: String,
     shape: SharedShape,
-    pose: Pose,
-    /// (hand, the object's pose in that hand's palm frame), the first one carries it.
-    holders: Vec<(String, Pose)>,
+    /// Its pose (robot frame) and the hands that hold it.
+    follow: FollowedObject,
     /// Links of the hands that grasp it somewhere in the plan.
     touch_links: BTreeSet<usize>,
 }
@@ -70,8 +69,7 @@ pub fn replay_plan(
             BodyKind::TargetObject => objects.push(Object {
                 name: b.name.clone(),
                 shape: robots::load_object(&b.model)?.shape,
-                pose,
-                holders: Vec::new(),
+                follow: FollowedObject::new(pose),
                 touch_links: BTreeSet::new(),
             }),
             _ => fixed.push(robots::load_object(&b.model)?.body(&b.name, pose)),
@@ -142,26 +140,23 @@ pub fn replay_plan(
             PlanStep::Attach { hand, object } => {
                 let i = object_index(&objects, object)?;
                 let palm = robot.palm_pose(hand, &q)?;
-                if objects[i].holders.iter().any(|(h, _)| h == hand) {
+                if !objects[i].follow.attach(hand, &palm) {
                     report
                         .problems
                         .push(format!("step {k}: {hand} already holds {object}"));
                 }
-                let in_palm = palm.inverse() * objects[i].pose;
-                objects[i].holders.push((hand.clone(), in_palm));
                 continue;
             }
             PlanStep::Detach { hand, object } => {
                 let i = object_index(&objects, object)?;
-                let o = &mut objects[i];
-                if !o.holders.iter().any(|(h, _)| h == hand) {
+                robot.hand(hand)?;
+                if !objects[i]
+                    .follow
+                    .detach(hand, |h| Ok(robot.palm_pose(h, &q)?))?
+                {
                     report.problems.push(format!(
                         "step {k}: {hand} lets go of {object}, which it does not hold"
                     ));
-                }
-                o.holders.retain(|(h, _)| h != hand);
-                if let Some((h, in_palm)) = o.holders.first_mut() {
-                    *in_palm = robot.palm_pose(h, &q)?.inverse() * o.pose;
                 }
                 continue;
             }
@@ -194,7 +189,10 @@ pub fn replay_plan(
         }
     }
     report.final_q = q;
-    report.object_poses = objects.into_iter().map(|o| (o.name, o.pose)).collect();
+    report.object_poses = objects
+        .into_iter()
+        .map(|o| (o.name, o.follow.pose))
+        .collect();
     Ok(report)
 }
 
@@ -265,10 +263,10 @@ fn check_configuration(
 ) -> Result<Option<String>> {
     let poses = robot.model.fk(q)?;
     for o in objects.iter_mut() {
-        if let Some((hand, in_palm)) = o.holders.first() {
+        o.follow.follow(|hand| {
             let h = robot.hand(hand)?;
-            o.pose = poses[h.palm_link] * h.palm_frame * in_palm;
-        }
+            Ok(poses[h.palm_link] * h.palm_frame)
+        })?;
     }
     if robot.in_collision(q, fixed)? {
         return Ok(Some("the robot hits itself or a fixed body".to_string()));
@@ -279,7 +277,7 @@ fn check_configuration(
             if o.touch_links.contains(&l) {
                 continue;
             }
-            if query::intersection_test(&poses[l], s.as_ref(), &o.pose, o.shape.as_ref())
+            if query::intersection_test(&poses[l], s.as_ref(), &o.follow.pose, o.shape.as_ref())
                 .unwrap_or(true)
             {
                 return Ok(Some(format!(
@@ -288,8 +286,8 @@ fn check_configuration(
                 )));
             }
         }
-        if !o.holders.is_empty() && !resting.contains(&i) {
-            if let Some(&b) = fixed.intersecting(&o.shape, &o.pose, &[]).first() {
+        if o.follow.is_held() && !resting.contains(&i) {
+            if let Some(&b) = fixed.intersecting(&o.shape, &o.follow.pose, &[]).first() {
                 return Ok(Some(format!(
                     "the held {} hits {}",
                     o.name,

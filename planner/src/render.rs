@@ -10,6 +10,7 @@ use robots::ObjectModel;
 
 use crate::distance_map::DistanceMap;
 use crate::grasp_set::GraspSet;
+use crate::object_follow::FollowedObject;
 use crate::scene::{BodyKind, PlanningScene};
 use crate::scoring::GraspScore;
 use crate::task_plan::PlanStep;
@@ -197,71 +198,14 @@ pub struct PlanFrame {
     pub object_pose: robots::Pose,
 }
 
-/// The object's holders, and its pose relative to the palm of the one it follows (the sim
-/// bridge's rule: the first hand that holds it; on a release it passes to the next holder,
-/// else it stays where it is).
-struct Follow {
-    pose: robots::Pose,
-    holders: Vec<String>,
-    in_palm: Option<robots::Pose>,
-}
-
-impl Follow {
-    fn palm(
-        robot: &robots::Robot,
-        base: &robots::Pose,
-        hand: &str,
-        q: &[f64],
-    ) -> Result<robots::Pose> {
-        Ok(base * robot.palm_pose(hand, q)?)
-    }
-
-    fn attach(
-        &mut self,
-        robot: &robots::Robot,
-        base: &robots::Pose,
-        hand: &str,
-        q: &[f64],
-    ) -> Result<()> {
-        robot.hand(hand)?;
-        if !self.holders.iter().any(|h| h == hand) {
-            self.holders.push(hand.to_string());
-        }
-        if self.in_palm.is_none() {
-            self.in_palm = Some(Self::palm(robot, base, hand, q)?.inverse() * self.pose);
-        }
-        Ok(())
-    }
-
-    fn detach(
-        &mut self,
-        robot: &robots::Robot,
-        base: &robots::Pose,
-        hand: &str,
-        q: &[f64],
-    ) -> Result<()> {
-        robot.hand(hand)?;
-        let Some(i) = self.holders.iter().position(|h| h == hand) else {
-            return Err(Error::InvalidInput(format!(
-                "the plan detaches the object from the {hand} hand, which does not hold it"
-            )));
-        };
-        self.holders.remove(i);
-        if i == 0 {
-            self.in_palm = match self.holders.first() {
-                Some(next) => Some(Self::palm(robot, base, next, q)?.inverse() * self.pose),
-                None => None,
-            };
-        }
-        Ok(())
-    }
-
-    fn moved(&mut self, robot: &robots::Robot, base: &robots::Pose, q: &[f64]) -> Result<()> {
-        if let (Some(hand), Some(in_palm)) = (self.holders.first(), self.in_palm) {
-            self.pose = Self::palm(robot, base, hand, q)? * in_palm;
-        }
-        Ok(())
-    }
+/// The palm of `hand` at `q`, world frame (the robot at `base`).
+fn world_palm(
+    robot: &robots::Robot,
+    base: &robots::Pose,
+    hand: &str,
+    q: &[f64],
+) -> Result<robots::Pose> {
+    Ok(base * robot.palm_pose(hand, q)?)
 }
 
 /// Moves the robot to the last point of step `k`'s trajectory (and the object with its
@@ -272,7 +216,7 @@ fn apply(
     k: usize,
     trajectory: &crate::task_plan::Trajectory,
     q: &mut Vec<f64>,
-    follow: &mut Follow,
+    follow: &mut FollowedObject,
 ) -> Result<bool> {
     let Some(last) = trajectory.positions.last() else {
         return Ok(false);
@@ -295,7 +239,7 @@ fn apply(
             Some(q),
         )
         .map_err(|e| Error::InvalidInput(format!("plan step {k}: {e}")))?;
-    follow.moved(robot, base, q)?;
+    follow.follow(|h| world_palm(robot, base, h, q))?;
     Ok(true)
 }
 
@@ -319,12 +263,8 @@ pub fn plan_key_frames(
 ) -> Result<Vec<PlanFrame>> {
     robot.model.check_config(start)?;
     let mut q = start.to_vec();
-    let mut follow = Follow {
-        pose: *object_pose,
-        holders: Vec::new(),
-        in_palm: None,
-    };
-    let frame = |label: String, q: &[f64], f: &Follow| PlanFrame {
+    let mut follow = FollowedObject::new(*object_pose);
+    let frame = |label: String, q: &[f64], f: &FollowedObject| PlanFrame {
         label,
         q: q.to_vec(),
         object_pose: f.pose,
@@ -358,10 +298,15 @@ pub fn plan_key_frames(
                     )));
                 }
                 let verb = if matches!(step, PlanStep::Attach { .. }) {
-                    follow.attach(robot, base, hand, &q)?;
+                    follow.attach(hand, &world_palm(robot, base, hand, &q)?);
                     "attach"
                 } else {
-                    follow.detach(robot, base, hand, &q)?;
+                    robot.hand(hand)?;
+                    if !follow.detach(hand, |h| world_palm(robot, base, h, &q))? {
+                        return Err(Error::InvalidInput(format!(
+                            "the plan detaches the object from the {hand} hand, which does not hold it"
+                        )));
+                    }
                     "detach"
                 };
                 frames.push(frame(format!("{verb} {hand}"), &q, &follow));
