@@ -30,7 +30,7 @@ use crate::{Error, Result};
 /// `assets/DejaVuSans.LICENSE`).
 const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 /// Family name the font is registered under and the drawing code uses.
-const FONT_FAMILY: &str = "sans-serif";
+pub(crate) const FONT_FAMILY: &str = "sans-serif";
 
 /// Output size in pixels.
 const WIDTH: u32 = 800;
@@ -301,7 +301,7 @@ fn check_parent_dir(path: &Path) -> Result<()> {
 }
 
 /// Registers the bundled font with plotters, once per process.
-fn ensure_font(path: &Path) -> Result<()> {
+pub(crate) fn ensure_font(path: &Path) -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT_BYTES).is_ok()

@@ -353,10 +353,6 @@ impl Default for PlanPicture {
     }
 }
 
-/// The bundled font (see `plot.rs`), registered with plotters for the tile labels.
-const LABEL_FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-const LABEL_FAMILY: &str = "sans-serif";
-
 /// Draws the key frames of a plan ([`plan_key_frames`]) as one PNG, `out`: a grid of tiles,
 /// each the robot (at the scene's robot base) at the frame's configuration with every body of
 /// `scene` at its pose and `object` where the plan has carried it, labelled with the frame's
@@ -521,22 +517,15 @@ fn draw_labels(
     out: &Path,
 ) -> Result<()> {
     use plotters::prelude::*;
-    use std::sync::OnceLock;
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
     let fail = |reason: String| Error::Plot {
         path: out.to_path_buf(),
         reason,
     };
-    let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(LABEL_FAMILY, FontStyle::Normal, LABEL_FONT).is_ok()
-    });
-    if !ok {
-        return Err(fail("the bundled font could not be loaded".into()));
-    }
+    crate::plot::ensure_font(out)?;
     // plotters may panic on internal errors: turn that into an error value.
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<()> {
         let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
-        let font = (LABEL_FAMILY, 20).into_font().color(&BLACK);
+        let font = (crate::plot::FONT_FAMILY, 20).into_font().color(&BLACK);
         for (i, label) in labels.iter().enumerate() {
             let (x, y) = (
                 (gap + (i % cols) as u32 * (tile.0 + gap)) as i32,
