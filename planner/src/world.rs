@@ -65,11 +65,7 @@ impl<'a> World<'a> {
         let shapes = &self.robot.collision.shapes;
         let aabbs = self.robot.collision.link_aabbs(&poses);
         for &(a, b) in &self.robot.self_pairs {
-            if self
-                .robot
-                .collision
-                .links_intersect_with(&poses, &aabbs, a, b)
-            {
+            if self.robot.collision.links_intersect(&poses, &aabbs, a, b) {
                 return Some(format!(
                     "self-collision {} / {}",
                     model.links[a].name, model.links[b].name

@@ -150,8 +150,9 @@ impl AllowedCollisions {
                 q[k] = if hi > lo { rng.gen_range(lo..=hi) } else { lo };
             }
             model.fk_into(&q, &mut poses)?;
+            let aabbs = coll.link_aabbs(&poses);
             for (k, &(a, b)) in pairs.iter().enumerate() {
-                if coll.links_intersect(&poses, a, b) {
+                if coll.links_intersect(&poses, &aabbs, a, b) {
                     counts[k] += 1;
                     near[k] = true;
                 } else if !near[k] && coll.links_within(&poses, a, b, margin) {

@@ -172,7 +172,7 @@ impl CollisionModel {
     }
 
     /// World AABBs of the links at `poses` (`None` for a link without geometry), computed once
-    /// for the many pair tests of one configuration ([`CollisionModel::links_intersect_with`]).
+    /// for the many pair tests of one configuration ([`CollisionModel::links_intersect`]).
     pub fn link_aabbs(&self, poses: &[Pose]) -> Vec<Option<Aabb>> {
         self.shapes
             .iter()
@@ -181,9 +181,10 @@ impl CollisionModel {
             .collect()
     }
 
-    /// [`CollisionModel::links_intersect`] with the links' world AABBs from
-    /// [`CollisionModel::link_aabbs`] of the same `poses`.
-    pub fn links_intersect_with(
+    /// True when links `a` and `b` intersect at the given link poses; `aabbs` are the links'
+    /// world AABBs at those poses ([`CollisionModel::link_aabbs`], computed once for all the
+    /// pairs of a configuration). Out-of-range indices count as no intersection.
+    pub fn links_intersect(
         &self,
         poses: &[Pose],
         aabbs: &[Option<Aabb>],
@@ -204,30 +205,6 @@ impl CollisionModel {
         ) {
             (Some(sa), Some(sb), Some(pa), Some(pb)) => {
                 query::intersection_test(pa, sa.as_ref(), pb, sb.as_ref()).unwrap_or(false)
-            }
-            _ => false,
-        }
-    }
-
-    /// True when links `a` and `b` intersect at the given link poses.
-    /// Out-of-range indices count as no intersection.
-    pub fn links_intersect(&self, poses: &[Pose], a: usize, b: usize) -> bool {
-        if a >= poses.len() || b >= poses.len() {
-            return false;
-        }
-        match (
-            self.shapes.get(a).and_then(|s| s.as_ref()),
-            self.shapes.get(b).and_then(|s| s.as_ref()),
-        ) {
-            (Some(sa), Some(sb)) => {
-                if !sa
-                    .compute_aabb(&poses[a])
-                    .intersects(&sb.compute_aabb(&poses[b]))
-                {
-                    return false;
-                }
-                query::intersection_test(&poses[a], sa.as_ref(), &poses[b], sb.as_ref())
-                    .unwrap_or(false)
             }
             _ => false,
         }
@@ -264,7 +241,7 @@ impl CollisionModel {
         pairs
             .iter()
             .copied()
-            .filter(|&(a, b)| self.links_intersect_with(poses, &aabbs, a, b))
+            .filter(|&(a, b)| self.links_intersect(poses, &aabbs, a, b))
             .collect()
     }
 }

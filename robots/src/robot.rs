@@ -251,7 +251,7 @@ impl Robot {
         Ok(self
             .self_pairs
             .iter()
-            .any(|&(a, b)| self.collision.links_intersect_with(&poses, &aabbs, a, b)))
+            .any(|&(a, b)| self.collision.links_intersect(&poses, &aabbs, a, b)))
     }
 
     /// (link, body) pairs in collision between the robot at `q` and the environment; links in
@@ -298,7 +298,7 @@ impl Robot {
         if self
             .self_pairs
             .iter()
-            .any(|&(a, b)| self.collision.links_intersect_with(&poses, &aabbs, a, b))
+            .any(|&(a, b)| self.collision.links_intersect(&poses, &aabbs, a, b))
         {
             return Ok(true);
         }
