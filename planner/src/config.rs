@@ -244,12 +244,18 @@ impl Config {
             .map(String::as_str)
     }
 
-    /// Where `robot` hands objects from one hand to the other, robot frame, if configured.
-    pub fn hand_over_point(&self, robot: &str) -> Option<nalgebra::Point3<f64>> {
+    /// Where `robot` hands objects from one hand to the other, robot frame; an error when the
+    /// configuration has none for it.
+    pub fn hand_over_point(&self, robot: &str) -> Result<nalgebra::Point3<f64>> {
         self.robots
             .get(robot)
             .and_then(|r| r.hand_over_point)
             .map(|[x, y, z]| nalgebra::Point3::new(x, y, z))
+            .ok_or_else(|| {
+                Error::InvalidInput(format!(
+                    "the configuration has no hand_over_point for {robot}"
+                ))
+            })
     }
 
     /// The parameters `robot`'s grasp sets are computed with: the defaults of

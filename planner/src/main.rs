@@ -968,12 +968,7 @@ fn plan_command(
                 .to_chain
                 .as_deref()
                 .or_else(|| l.cfg.chain_for(&p.robot, to_hand));
-            let hand_over_point = l.cfg.hand_over_point(&p.robot).ok_or_else(|| {
-                planner::Error::InvalidInput(format!(
-                    "the configuration has no hand_over_point for {}",
-                    p.robot
-                ))
-            })?;
+            let hand_over_point = l.cfg.hand_over_point(&p.robot)?;
             let task = HandOverTask {
                 scene: &l.scene,
                 object: &p.object,
@@ -1100,15 +1095,10 @@ fn render_scores(p: &ProblemArgs, out: &Path) -> planner::Result<()> {
     let l = load(p)?;
     std::fs::create_dir_all(out).map_err(io_error_on(out))?;
     let scene = PlanningScene::new(&l.scene, &p.object)?;
-    let map = planner::distance_map::compute(
-        &scene.target,
-        &scene.target_pose,
-        &scene.obstacles,
-        &l.cfg.params.distance_map,
-    )?;
     let problem = l.problem(&p.hand, &scene)?;
     let ranking = planner::task_plan::rank(&problem, &l.cfg.params)?;
-    let written = planner::render::render_scores(&scene, &map, &l.set, &ranking.scores, out)?;
+    let written =
+        planner::render::render_scores(&scene, &ranking.map, &l.set, &ranking.scores, out)?;
     for w in written {
         println!("{}", w.display());
     }

@@ -345,12 +345,7 @@ fn plan_task(
                     Error::InvalidInput(format!("no grasp set of hand {h} for {model}"))
                 })
             };
-            let hand_over_point = cfg.hand_over_point(robot.name()).ok_or_else(|| {
-                Error::InvalidInput(format!(
-                    "the configuration has no hand_over_point for {}",
-                    robot.name()
-                ))
-            })?;
+            let hand_over_point = cfg.hand_over_point(robot.name())?;
             let hand_over = HandOverTask {
                 scene: &scene,
                 object: &task.object,

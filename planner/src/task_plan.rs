@@ -19,7 +19,7 @@ use std::time::Instant;
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use robots::{IkMode, IkOptions, Pose, Robot};
 
-use crate::distance_map::{self, DistanceMapParams};
+use crate::distance_map::{self, DistanceMap, DistanceMapParams};
 use crate::grasp_set::{Grasp, GraspSet};
 use crate::rrt::{self, JointBounds, RrtParams};
 use crate::scene::{BodyKind, PlanningScene, Scene};
@@ -161,6 +161,8 @@ pub struct StageTimes {
 pub struct Ranking {
     /// Grasps best first.
     pub scores: Vec<GraspScore>,
+    /// The distance map G_e was read from.
+    pub map: DistanceMap,
     /// Seconds for the distance map.
     pub distance_map_seconds: f64,
     /// Seconds for scoring.
@@ -192,6 +194,7 @@ pub fn rank(problem: &GraspProblem, params: &PlannerParams) -> Result<Ranking> {
     let scores = score_grasps(set, &scene.target_pose, &reach_from, &map, &scoring)?;
     Ok(Ranking {
         scores,
+        map,
         distance_map_seconds,
         scoring_seconds: t.elapsed().as_secs_f64(),
     })
