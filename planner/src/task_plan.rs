@@ -630,31 +630,32 @@ impl<'r> Steps<'r> {
         }
     }
 
-    fn motion(&mut self, label: &str, motion: &Motion) -> Result<()> {
+    /// Times `motion` and adds the step `step` makes of its trajectory.
+    fn timed(&mut self, motion: &Motion, step: impl FnOnce(Trajectory) -> PlanStep) -> Result<()> {
         let trajectory = timed(self.robot, motion, self.params)?;
-        self.list.push(PlanStep::Trajectory {
+        self.list.push(step(trajectory));
+        Ok(())
+    }
+
+    fn motion(&mut self, label: &str, motion: &Motion) -> Result<()> {
+        self.timed(motion, |trajectory| PlanStep::Trajectory {
             label: label.into(),
             trajectory,
-        });
-        Ok(())
+        })
     }
 
     fn open(&mut self, hand: &str, motion: &Motion) -> Result<()> {
-        let trajectory = timed(self.robot, motion, self.params)?;
-        self.list.push(PlanStep::OpenHand {
+        self.timed(motion, |trajectory| PlanStep::OpenHand {
             hand: hand.into(),
             trajectory,
-        });
-        Ok(())
+        })
     }
 
     fn close(&mut self, hand: &str, motion: &Motion) -> Result<()> {
-        let trajectory = timed(self.robot, motion, self.params)?;
-        self.list.push(PlanStep::CloseHand {
+        self.timed(motion, |trajectory| PlanStep::CloseHand {
             hand: hand.into(),
             trajectory,
-        });
-        Ok(())
+        })
     }
 
     fn attach(&mut self, hand: &str, object: &str) {
@@ -681,21 +682,22 @@ struct Grip<'p, 'a> {
 }
 
 impl<'a> Grip<'_, 'a> {
-    /// The object held by this hand, resting on (touching) `may_touch`.
-    fn held(&self, may_touch: Vec<usize>) -> HeldObject {
-        HeldObject {
+    /// The world with the object in this hand, touching nothing.
+    fn holding_world(&self) -> World<'a> {
+        self.holding_world_touching(Vec::new(), Vec::new())
+    }
+
+    /// The world with the object in this hand, resting on (touching) the obstacle bodies
+    /// `may_touch` and touched by the other hand's `touch_links`.
+    fn holding_world_touching(&self, may_touch: Vec<usize>, touch_links: Vec<usize>) -> World<'a> {
+        let mut w = World::new(self.problem.robot, &self.problem.scene.obstacles);
+        w.held = Some(HeldObject {
             hand: self.problem.hand.clone(),
             shape: self.problem.scene.target.shape.clone(),
             in_palm: self.grasp.hand_pose.inverse(),
             may_touch,
-            touch_links: Vec::new(),
-        }
-    }
-
-    /// The world with the object in this hand, touching nothing.
-    fn holding_world(&self) -> World<'a> {
-        let mut w = World::new(self.problem.robot, &self.problem.scene.obstacles);
-        w.held = Some(self.held(Vec::new()));
+            touch_links,
+        });
         w
     }
 
@@ -768,8 +770,7 @@ fn pick_up(
     // Holding it: the object moves with the palm and may touch what it stands on.
     let scene = problem.scene;
     let support = scene.support_below(&(scene.target_pose * nalgebra::Point3::new(0.0, 0.0, 1e-3)));
-    let mut lift_world = grip.holding_world();
-    lift_world.held = Some(grip.held(support.into_iter().collect()));
+    let lift_world = grip.holding_world_touching(support.into_iter().collect(), Vec::new());
     let lifted_palm = moved(&valid.palm, Vector3::z() * m.lift_height);
     let q_lift = palm_ik(
         problem,
@@ -892,8 +893,7 @@ fn deliver(
             )?;
             // Set down, it may touch what it will stand on.
             let support = scene.support_below(&(place * nalgebra::Point3::new(0.0, 0.0, 1e-3)));
-            let mut down_world = grip.holding_world();
-            down_world.held = Some(grip.held(support.into_iter().collect()));
+            let down_world = grip.holding_world_touching(support.into_iter().collect(), Vec::new());
             let q_place = palm_ik(
                 problem,
                 &down_world,
@@ -1145,15 +1145,20 @@ struct HandOverAttempt<'t, 'a> {
 }
 
 impl HandOverAttempt<'_, '_> {
+    /// The giving hand's grip on the object.
+    fn giver_grip(&self) -> Grip<'_, '_> {
+        Grip {
+            problem: self.problem,
+            grasp: &self.problem.set.grasps[self.valid.index],
+            object: self.task.object,
+        }
+    }
+
     fn plan(&self, params: &PlannerParams) -> Result<Planned> {
         let (task, problem) = (self.task, self.problem);
         let robot = problem.robot;
         let scene = problem.scene;
-        let giver_grip = Grip {
-            problem,
-            grasp: &problem.set.grasps[self.valid.index],
-            object: task.object,
-        };
+        let giver_grip = self.giver_grip();
         let mut steps = Steps::new(robot, &params.motion);
         let lifted = pick_up(&mut steps, &giver_grip, self.valid, task.start, params)?;
         let carry_world = giver_grip.holding_world();
@@ -1243,11 +1248,7 @@ impl HandOverAttempt<'_, '_> {
     ) -> Result<Vec<f64>> {
         let (task, giver) = (self.task, self.problem);
         let (robot, scene, m) = (giver.robot, giver.scene, &params.motion);
-        let giver_grip = Grip {
-            problem: giver,
-            grasp: &giver.set.grasps[self.valid.index],
-            object: task.object,
-        };
+        let giver_grip = self.giver_grip();
         let taker_grip = Grip {
             problem: taker,
             grasp: &taker.set.grasps[taken.index],
@@ -1291,10 +1292,7 @@ impl HandOverAttempt<'_, '_> {
         let q_pre = q_pre?;
         let (approach, _) = connect(&carry_world, &taker_arm, &q_taker_open, &q_pre, &m.rrt)?;
         steps.motion("approach the hand-over", &approach)?;
-        let mut meet_world = carry_world.clone();
-        if let Some(h) = meet_world.held.as_mut() {
-            h.touch_links = taker_grip.hand_links();
-        }
+        let meet_world = giver_grip.holding_world_touching(Vec::new(), taker_grip.hand_links());
         let move_in = straight(
             &meet_world,
             &taker_arm,
@@ -1315,10 +1313,7 @@ impl HandOverAttempt<'_, '_> {
         steps.close(&taker.hand, &close)?;
         steps.attach(&taker.hand, task.object);
         // Now in the taking hand: the giving hand opens (touching it) and lets go.
-        let mut release_world = taker_grip.holding_world();
-        if let Some(h) = release_world.held.as_mut() {
-            h.touch_links = giver_grip.hand_links();
-        }
+        let release_world = taker_grip.holding_world_touching(Vec::new(), giver_grip.hand_links());
         let q_released = giver.with_hand(&taken.q_closed, &giver_grip.grasp.preshape_joints);
         let open = straight(
             &release_world,
