@@ -903,12 +903,8 @@ impl PlanTarget {
         if self.upside_down {
             rotation *= nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), PI);
         }
-        let pose = robots::Pose::from_parts(
-            nalgebra::Translation3::new(place[0], place[1], place[2]),
-            rotation,
-        );
-        let (pp, po) = (pose.translation.vector, pose.rotation.quaternion());
-        planner::scene::pose_from_parts(&[pp.x, pp.y, pp.z], &[po.w, po.i, po.j, po.k])
+        let q = rotation.quaternion();
+        planner::scene::pose_from_parts(&[place[0], place[1], place[2]], &[q.w, q.i, q.j, q.k])
             .map_err(planner::Error::InvalidInput)
     }
 }

@@ -62,6 +62,14 @@ impl Planner {
         }
     }
 
+    /// A start-up problem with a grasp set: logged, printed and put in the status's reason
+    /// (published with the next status).
+    fn loading_problem(&mut self, why: String) {
+        tracing::warn!("{why}");
+        eprintln!("planner: {why}");
+        self.status.reason = why;
+    }
+
     fn set_state(&mut self, state: i8, reason: &str) {
         self.status.state = state;
         self.status.reason = reason.to_string();
@@ -138,13 +146,11 @@ pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
             let set = match load_grasp_set(&opts.grasps, &opts.robot, &hand.name, object) {
                 Ok(set) => Ok(set),
                 Err(e) => {
-                    let why = format!(
+                    p.loading_problem(format!(
                         "computing the grasp set of {} on {object}, or taking it from the cache: the shipped one cannot be used: {e}",
                         hand.name
-                    );
-                    tracing::warn!("{why}");
-                    eprintln!("planner: {why}");
-                    p.set_state(PlannerStatus::STATE_LOADING, &why);
+                    ));
+                    p.publish_status();
                     compute_grasp_set(&mut p, opts, &cfg, &robot, &hand.name, object, done, total)
                 }
             };
@@ -153,10 +159,7 @@ pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
                     sets.insert((hand.name.clone(), object.clone()), set);
                 }
                 Err(e) => {
-                    let why = format!("no grasp set for {} on {object}: {e}", hand.name);
-                    tracing::warn!("{why}");
-                    eprintln!("planner: {why}");
-                    p.status.reason = why;
+                    p.loading_problem(format!("no grasp set for {} on {object}: {e}", hand.name))
                 }
             }
             done += 1;

@@ -212,6 +212,24 @@ pub fn lines_of(pipe: impl std::io::Read + Send + 'static) -> std::sync::mpsc::R
     rx
 }
 
+/// `lcmtool echo CHANNELS` running in `ns` on `url`: the process (killed when dropped) and the
+/// JSON lines it prints, one per message.
+pub fn echo_lines(
+    ns: &Netns,
+    channels: &str,
+    url: &str,
+) -> (KillOnDrop, std::sync::mpsc::Receiver<String>) {
+    let mut echo = ns
+        .command(built_bin("lcmtool"))
+        .args(["echo", channels, "--lcm-url", url])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("lcmtool echo starts");
+    let out = lines_of(echo.stdout.take().expect("piped stdout"));
+    (KillOnDrop(echo), out)
+}
+
 /// Waits up to `timeout` for a line containing `needle`; returns the lines seen before it.
 pub fn wait_for_line(
     rx: &std::sync::mpsc::Receiver<String>,

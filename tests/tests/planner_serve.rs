@@ -7,7 +7,8 @@ use std::process::Stdio;
 use std::time::Duration;
 
 use integration_tests::{
-    built_bin, lines_of, peer_script, python, wait_for_line, KillOnDrop, Netns, TEST_LCM_URL,
+    built_bin, echo_lines, lines_of, peer_script, python, wait_for_line, workspace_root,
+    KillOnDrop, Netns, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{Body, MocapScene, PlannerStatus, Pose, RobotState, TaskRequest};
@@ -161,15 +162,7 @@ fn failed(out: &Lines, task_id: i64) -> String {
 #[test]
 fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     let ns = Netns::new("plsv").unwrap();
-    let mut echo = ns
-        .command(built_bin("lcmtool"))
-        .args(["echo", "PLAN|PLANNER_STATUS", "--lcm-url", TEST_LCM_URL])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let out = lines_of(echo.stdout.take().unwrap());
-    let _echo = KillOnDrop(echo);
+    let (_echo, out) = echo_lines(&ns, "PLAN|PLANNER_STATUS", TEST_LCM_URL);
     let (planner, _err) = start_planner(&ns);
 
     // Garbage and truncated packets on every channel the planner reads.
@@ -315,19 +308,11 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
 #[test]
 fn a_missing_grasp_set_is_computed_at_start_up_with_progress_and_kept() {
     let ns = Netns::new("plgc").unwrap();
-    let mut echo = ns
-        .command(built_bin("lcmtool"))
-        .args(["echo", "PLAN|PLANNER_STATUS", "--lcm-url", TEST_LCM_URL])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let out = lines_of(echo.stdout.take().unwrap());
-    let _echo = KillOnDrop(echo);
+    let (_echo, out) = echo_lines(&ns, "PLAN|PLANNER_STATUS", TEST_LCM_URL);
     // The left hand's set is there; the right hand's is missing.
     let grasps = tempfile::tempdir().unwrap();
     let cache = tempfile::tempdir().unwrap();
-    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../planner/grasps");
+    let shipped = workspace_root().join("planner/grasps");
     std::fs::copy(
         shipped.join("hrp2_left_object2.grasps"),
         grasps.path().join("hrp2_left_object2.grasps"),

@@ -7,7 +7,7 @@
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use integration_tests::{built_bin, lines_of, wait_for_line, KillOnDrop, Netns};
+use integration_tests::{built_bin, echo_lines, lines_of, wait_for_line, KillOnDrop, Netns};
 use serde_json::Value;
 
 const URL: &str = "udpm://239.255.76.67:7667?ttl=1";
@@ -82,15 +82,7 @@ fn planner_and_executor_on_two_hosts() {
     ];
     let mut planner = Some(spawn(&host_a, "planner", &planner_args, "planner: serving"));
     // Watch on host B: the plan arrives there, and the executor finishes it.
-    let mut echo = host_b
-        .command(built_bin("lcmtool"))
-        .args(["echo", "PLAN|EXECUTOR_STATUS", "--lcm-url", URL])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let out = lines_of(echo.stdout.take().unwrap());
-    let _echo = KillOnDrop(echo);
+    let (_echo, out) = echo_lines(&host_b, "PLAN|EXECUTOR_STATUS", URL);
     // The planner needs a scene and a robot state from host B before the task; send the task
     // from host A until it is answered (the first copies may precede them).
     let task =
