@@ -9,7 +9,7 @@
 
 use std::time::{Duration, Instant};
 
-use crate::error::{ExecutorError, Result};
+use crate::error::{Error, Result};
 
 /// Jitter statistics over a rolling window of periods.
 #[derive(Debug, Clone)]
@@ -130,7 +130,7 @@ impl FixedRate {
     /// deadline.
     pub fn new(period: Duration, spin: Duration) -> Result<FixedRate> {
         if period.is_zero() {
-            return Err(ExecutorError::InvalidInput(
+            return Err(Error::InvalidInput(
                 "the loop period must not be zero".into(),
             ));
         }
@@ -195,7 +195,7 @@ impl FixedRate {
 /// The period of a rate in Hz (finite, positive, at most 100 kHz).
 pub fn period_of(rate_hz: f64) -> Result<Duration> {
     if !rate_hz.is_finite() || rate_hz <= 0.0 || rate_hz > 100_000.0 {
-        return Err(ExecutorError::InvalidInput(format!(
+        return Err(Error::InvalidInput(format!(
             "a rate must be in (0, 100000] Hz, got {rate_hz}"
         )));
     }

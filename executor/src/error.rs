@@ -7,7 +7,7 @@
 
 /// Everything that can go wrong in the executor library and process.
 #[derive(Debug, thiserror::Error)]
-pub enum ExecutorError {
+pub enum Error {
     /// From the robot models (unknown robot, unknown pose, bad model files).
     #[error(transparent)]
     Robot(#[from] robots::RobotError),
@@ -32,4 +32,4 @@ pub enum ExecutorError {
 }
 
 /// `Result` with the crate's error.
-pub type Result<T, E = ExecutorError> = std::result::Result<T, E>;
+pub type Result<T, E = Error> = std::result::Result<T, E>;

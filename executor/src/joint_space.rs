@@ -3,18 +3,11 @@
 
 use std::collections::HashMap;
 
-use crate::error::{ExecutorError, Result};
+use crate::error::{Error, Result};
 
-/// Position and velocity limits of one actuated joint.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointLimits {
-    /// Lowest position (rad or m; `-inf` for a continuous joint).
-    pub lower: f64,
-    /// Highest position (rad or m; `+inf` for a continuous joint).
-    pub upper: f64,
-    /// Largest speed (rad/s or m/s).
-    pub velocity: f64,
-}
+/// Position and velocity limits of one actuated joint (the plan check's own type, so that the
+/// joint space needs no conversion to be checked against).
+pub use plan::JointLimits;
 
 /// The actuated joints and hands of a robot model.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,7 +29,7 @@ impl JointSpace {
         hands: Vec<String>,
     ) -> Result<JointSpace> {
         if names.len() != limits.len() {
-            return Err(ExecutorError::InvalidInput(format!(
+            return Err(Error::InvalidInput(format!(
                 "{} joint names but {} limits",
                 names.len(),
                 limits.len()
@@ -45,9 +38,7 @@ impl JointSpace {
         let mut index = HashMap::new();
         for (i, (n, l)) in names.iter().zip(&limits).enumerate() {
             if index.insert(n.clone(), i).is_some() {
-                return Err(ExecutorError::InvalidInput(format!(
-                    "joint '{n}' named twice"
-                )));
+                return Err(Error::InvalidInput(format!("joint '{n}' named twice")));
             }
             if l.lower.is_nan()
                 || l.upper.is_nan()
@@ -55,7 +46,7 @@ impl JointSpace {
                 || l.velocity.is_nan()
                 || l.velocity < 0.0
             {
-                return Err(ExecutorError::InvalidInput(format!(
+                return Err(Error::InvalidInput(format!(
                     "joint '{n}': bad limits [{}, {}], velocity {}",
                     l.lower, l.upper, l.velocity
                 )));
@@ -63,9 +54,7 @@ impl JointSpace {
         }
         for (i, h) in hands.iter().enumerate() {
             if hands[..i].contains(h) {
-                return Err(ExecutorError::InvalidInput(format!(
-                    "hand '{h}' named twice"
-                )));
+                return Err(Error::InvalidInput(format!("hand '{h}' named twice")));
             }
         }
         Ok(JointSpace {
@@ -139,7 +128,7 @@ impl JointSpace {
     /// `tolerance`).
     pub fn check_config(&self, q: &[f64], tolerance: f64) -> Result<()> {
         if q.len() != self.dof() {
-            return Err(ExecutorError::InvalidInput(format!(
+            return Err(Error::InvalidInput(format!(
                 "{} joint values for the {} joints of {}",
                 q.len(),
                 self.dof(),
@@ -148,12 +137,24 @@ impl JointSpace {
         }
         for ((v, n), l) in q.iter().zip(&self.names).zip(&self.limits) {
             if !v.is_finite() || *v < l.lower - tolerance || *v > l.upper + tolerance {
-                return Err(ExecutorError::InvalidInput(format!(
+                return Err(Error::InvalidInput(format!(
                     "joint {n} at {v} is outside its limits [{}, {}]",
                     l.lower, l.upper
                 )));
             }
         }
         Ok(())
+    }
+}
+
+/// The plan check finds a trajectory's joints among the actuated joints, by name.
+impl plan::Joints for JointSpace {
+    fn robot(&self) -> &str {
+        &self.robot
+    }
+
+    fn joint(&self, name: &str) -> Option<(usize, JointLimits)> {
+        let j = JointSpace::joint(self, name)?;
+        self.limits.get(j).map(|&l| (j, l))
     }
 }

@@ -10,10 +10,10 @@
 //! attach and detach steps take no time and change what the hand holds. Without a plan the
 //! robot holds its position with zero velocity; [`KinematicRobot::stop`] halts it at once.
 
-use crate::error::{ExecutorError, Result};
+use crate::error::{Error, Result};
 use crate::joint_space::JointSpace;
-use crate::plan::StepKind;
 use crate::plan_check::{self, CheckConfig, CheckedPlan, Rejection};
+use plan::Kind;
 
 /// What the robot is doing (the robot state's `mode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -102,7 +102,7 @@ impl KinematicRobot {
     pub fn new(space: JointSpace, q0: Vec<f64>) -> Result<KinematicRobot> {
         space
             .check_config(&q0, 1e-9)
-            .map_err(|e| ExecutorError::InvalidInput(format!("start configuration: {e}")))?;
+            .map_err(|e| Error::InvalidInput(format!("start configuration: {e}")))?;
         let n = space.dof();
         let hands = space.hands().len();
         Ok(KinematicRobot {
@@ -236,7 +236,7 @@ impl KinematicRobot {
                 events.push(Event::StepStarted { index: r.step });
             }
             match step.kind() {
-                StepKind::Trajectory | StepKind::CloseHand | StepKind::OpenHand => {
+                Kind::Move | Kind::CloseHand | Kind::OpenHand => {
                     let duration = step.duration();
                     if r.t < duration {
                         interpolate(step.times(), step.positions(), step.joints(), r.t, q, qd);
@@ -250,11 +250,11 @@ impl KinematicRobot {
                     r.t -= duration;
                     if let Some(h) = step.hand() {
                         match step.kind() {
-                            StepKind::CloseHand => {
+                            Kind::CloseHand => {
                                 closed[h] = true;
                                 events.push(Event::HandClosed { hand: h });
                             }
-                            StepKind::OpenHand => {
+                            Kind::OpenHand => {
                                 closed[h] = false;
                                 events.push(Event::HandOpened { hand: h });
                             }
@@ -262,7 +262,7 @@ impl KinematicRobot {
                         }
                     }
                 }
-                StepKind::Attach => {
+                Kind::Attach => {
                     if let Some(h) = step.hand() {
                         held[h] = step.object().to_string();
                         events.push(Event::Attached {
@@ -271,13 +271,12 @@ impl KinematicRobot {
                         });
                     }
                 }
-                StepKind::Detach => {
+                Kind::Detach => {
                     if let Some(h) = step.hand() {
                         let object = std::mem::take(&mut held[h]);
                         events.push(Event::Detached { hand: h, object });
                     }
                 }
-                StepKind::Unknown(_) => {}
             }
             events.push(Event::StepFinished { index: r.step });
             r.step += 1;
@@ -320,8 +319,8 @@ fn interpolate(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::Plan;
     use crate::test_support::*;
+    use plan::Plan;
 
     fn robot() -> KinematicRobot {
         KinematicRobot::new(space(), vec![0.0; 3]).unwrap()
@@ -490,7 +489,7 @@ mod tests {
         let again = prepared(&pick_plan(4));
         assert!(matches!(
             r.start(again, &CheckConfig::default()),
-            Err(Rejection::StartMismatch { .. })
+            Err(Rejection::Start(plan::StartProblem::Mismatch { .. }))
         ));
         let from_here = plan(
             5,

@@ -3,7 +3,8 @@
 //!
 //! All of it is free of LCM; the `executor serve` process (`src/main.rs`) binds the channels
 //! to these calls.
-//! - [`plan`]: plans as the executor sees them (steps: trajectories, hand actions);
+//! - plans are the `plan` crate's ([`plan::Plan`]: steps, each a label and a typed
+//!   [`plan::Action`]), checked by its trajectory check;
 //! - [`joint_space`]: the robot's actuated joints, their limits and its hands;
 //! - [`plan_check`]: whether a plan may run, and if not, the reason;
 //! - [`kinematic_robot`]: the robot's state and the running plan, advanced by `dt`;
@@ -17,15 +18,13 @@ pub mod control_loop;
 pub mod error;
 pub mod joint_space;
 pub mod kinematic_robot;
-pub mod plan;
 pub mod plan_check;
 pub mod service;
 
 pub use control_loop::{ControlLoop, FixedRate, PeriodStats, Tick};
-pub use error::{ExecutorError, Result};
+pub use error::{Error, Result};
 pub use joint_space::{JointLimits, JointSpace};
 pub use kinematic_robot::{Event, KinematicRobot, Mode};
-pub use plan::{Plan, Step, StepKind, Trajectory};
 pub use plan_check::{CheckConfig, CheckedPlan, PlanIds, Rejection};
 pub use service::{Service, State, Status};
 
@@ -35,7 +34,7 @@ pub(crate) mod test_support {
     //! the finger `f` ([0, 1], 0.5 /s); hands `right` and `left`.
 
     use crate::joint_space::{JointLimits, JointSpace};
-    use crate::plan::{Plan, Step, StepKind, Trajectory};
+    use plan::{Action, Plan, Step, Trajectory};
 
     pub fn space() -> JointSpace {
         let l = |lower, upper, velocity| JointLimits {
@@ -61,23 +60,62 @@ pub(crate) mod test_support {
     }
 
     pub fn motion(label: &str, t: Trajectory) -> Step {
-        Step {
-            kind: StepKind::Trajectory,
-            label: label.into(),
+        Step::new(label, Action::Move(t))
+    }
+
+    /// Hand steps are labelled with their kind ("close hand", "attach", …).
+    pub fn close(hand: &str, t: Trajectory) -> Step {
+        Step::of_kind(Action::CloseHand {
+            hand: hand.into(),
             trajectory: t,
-            hand: String::new(),
-            object: String::new(),
+        })
+    }
+
+    pub fn open(hand: &str, t: Trajectory) -> Step {
+        Step::of_kind(Action::OpenHand {
+            hand: hand.into(),
+            trajectory: t,
+        })
+    }
+
+    pub fn attach(hand: &str, object: &str) -> Step {
+        Step::of_kind(Action::Attach {
+            hand: hand.into(),
+            object: object.into(),
+        })
+    }
+
+    pub fn detach(hand: &str, object: &str) -> Step {
+        Step::of_kind(Action::Detach {
+            hand: hand.into(),
+            object: object.into(),
+        })
+    }
+
+    /// The hand of a hand step, to spoil it.
+    pub fn hand_mut(s: &mut Step) -> &mut String {
+        match &mut s.action {
+            Action::CloseHand { hand, .. }
+            | Action::OpenHand { hand, .. }
+            | Action::Attach { hand, .. }
+            | Action::Detach { hand, .. } => hand,
+            Action::Move(_) => panic!("a move has no hand"),
         }
     }
 
-    pub fn hand_step(kind: StepKind, hand: &str, object: &str, t: Trajectory) -> Step {
-        Step {
-            kind,
-            label: kind.to_string(),
-            trajectory: t,
-            hand: hand.into(),
-            object: object.into(),
+    /// The object of an attach or detach step, to spoil it.
+    pub fn object_mut(s: &mut Step) -> &mut String {
+        match &mut s.action {
+            Action::Attach { object, .. } | Action::Detach { object, .. } => object,
+            _ => panic!("only attach and detach have an object"),
         }
+    }
+
+    /// The trajectory of a motion step, to spoil it.
+    pub fn trajectory_mut(s: &mut Step) -> &mut Trajectory {
+        s.action
+            .trajectory_mut()
+            .expect("attach and detach have no trajectory")
     }
 
     pub fn plan(id: i64, steps: Vec<Step>) -> Plan {
@@ -95,21 +133,11 @@ pub(crate) mod test_support {
             id,
             vec![
                 motion("reach", traj(&["a"], &[0.0, 1.0], &[&[0.0], &[0.5]])),
-                hand_step(
-                    StepKind::CloseHand,
-                    "right",
-                    "",
-                    traj(&["f"], &[0.0, 2.0], &[&[0.0], &[1.0]]),
-                ),
-                hand_step(StepKind::Attach, "right", "cup", Trajectory::default()),
+                close("right", traj(&["f"], &[0.0, 2.0], &[&[0.0], &[1.0]])),
+                attach("right", "cup"),
                 motion("back", traj(&["a"], &[0.0, 1.0], &[&[0.5], &[0.0]])),
-                hand_step(
-                    StepKind::OpenHand,
-                    "right",
-                    "",
-                    traj(&["f"], &[0.0, 2.0], &[&[1.0], &[0.0]]),
-                ),
-                hand_step(StepKind::Detach, "right", "cup", Trajectory::default()),
+                open("right", traj(&["f"], &[0.0, 2.0], &[&[1.0], &[0.0]])),
+                detach("right", "cup"),
             ],
         )
     }

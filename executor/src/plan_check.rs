@@ -1,24 +1,32 @@
 //! Whether a plan may run, and if not, why.
 //!
 //! A plan is checked in two parts:
-//! - [`prepare`] checks what does not depend on the robot's state: at least one step, known step
-//!   kinds, hands and joints, no joint named twice, one value per joint at every point, every
-//!   number finite, times starting at 0 and strictly increasing, positions within the joint
-//!   limits and the speed between consecutive points within the velocity limits (with a small
-//!   relative tolerance). It resolves names to indices and gives a [`CheckedPlan`].
+//! - [`prepare`] checks what does not depend on the robot's state: at least one step, known
+//!   hands, an object to attach, and each step's motion by the plan crate's trajectory check
+//!   ([`plan::check_motion`]: known joints, none named twice, one value per joint at every
+//!   point, every number finite, times starting at 0 and strictly increasing, positions within
+//!   the joint limits and the speed between consecutive points within the velocity limits, with
+//!   the executor's tolerances, [`plan::Tolerances::EXECUTOR`]). It resolves names to indices
+//!   and gives a [`CheckedPlan`].
 //! - [`check_start`] checks the plan against the robot's state: the first point of each motion
 //!   step within [`CheckConfig::start_tolerance`] of where the robot is (for its first motion
-//!   step: the current state; for later ones: where the earlier steps leave each joint), and
-//!   attach/detach steps consistent with what the hands hold (a hand holding one object cannot
-//!   attach another; a detach must name the object the hand holds, or no object).
+//!   of a joint: the current state; for later ones: where the earlier steps leave the joint;
+//!   [`plan::StartCheck`]), and attach/detach steps consistent with what the hands hold (a hand
+//!   holding one object cannot attach another; a detach must name the object the hand holds,
+//!   or no object).
 //!
 //! Every refusal is a [`Rejection`], whose `Display` is the reason sent back to the planner.
+//! Step kinds are typed in [`plan::Action`]: a message step of an unknown kind never becomes a
+//! plan; the process refuses it where it reads the message ([`reject_unreadable`]).
 
-use crate::error::{ExecutorError, Result};
+use plan::{Action, Kind, Plan, StartCheck, StartProblem, Step, Tolerances, Trajectory};
+pub use plan::{StepRef, TrajectoryProblem};
+
+use crate::error::{Error, Result};
 use crate::joint_space::JointSpace;
-use crate::plan::{Plan, StepKind};
 
-/// Tolerances of the checks.
+/// Tolerances of the checks (the settings of `executor serve`); the others are
+/// [`Tolerances::EXECUTOR`]'s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CheckConfig {
     /// Largest distance (rad or m), per joint, between a motion step's first point and where
@@ -32,48 +40,36 @@ pub struct CheckConfig {
 
 impl Default for CheckConfig {
     fn default() -> Self {
+        let t = Tolerances::EXECUTOR;
         CheckConfig {
-            start_tolerance: 0.01,
-            velocity_tolerance: 0.01,
-            position_tolerance: 1e-6,
+            start_tolerance: t.start,
+            velocity_tolerance: t.velocity,
+            position_tolerance: t.position,
         }
     }
 }
 
 impl CheckConfig {
-    /// Checks that every tolerance is finite and not negative.
-    pub fn validate(&self) -> Result<()> {
-        for (name, v) in [
-            ("start tolerance", self.start_tolerance),
-            ("velocity tolerance", self.velocity_tolerance),
-            ("position tolerance", self.position_tolerance),
-        ] {
-            if !v.is_finite() || v < 0.0 {
-                return Err(ExecutorError::InvalidInput(format!(
-                    "{name} must be finite and not negative, got {v}"
-                )));
-            }
+    /// The tolerances of the plan crate's check: these, and [`Tolerances::EXECUTOR`]'s for the
+    /// rest (absolute velocity excess 1e-9, first time within 1e-9 of 0).
+    pub fn tolerances(&self) -> Tolerances {
+        Tolerances {
+            position: self.position_tolerance,
+            velocity: self.velocity_tolerance,
+            start: self.start_tolerance,
+            ..Tolerances::EXECUTOR
         }
-        Ok(())
     }
-}
 
-/// A step named in a reason: its index in the plan and its label.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct StepRef {
-    /// Index in the plan, from 0.
-    pub index: usize,
-    /// The step's label ("" when it has none).
-    pub label: String,
-}
-
-impl std::fmt::Display for StepRef {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.label.is_empty() {
-            write!(f, "step {}", self.index)
-        } else {
-            write!(f, "step {} ({})", self.index, self.label)
-        }
+    /// Checks that every tolerance is finite and not negative.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidInput`] naming the first that is not.
+    pub fn validate(&self) -> Result<()> {
+        self.tolerances()
+            .validate()
+            .map_err(|e| Error::InvalidInput(e.to_string()))
     }
 }
 
@@ -82,108 +78,20 @@ impl std::fmt::Display for StepRef {
 pub enum Rejection {
     /// The plan has no steps.
     NoSteps,
-    /// A step's kind code is none of the known kinds.
+    /// A message step's kind code is none of the known kinds (refused where the message is
+    /// read: such a step is no [`plan::Step`]).
     UnknownStepKind {
         /// The step.
         step: StepRef,
         /// Its code.
         code: i8,
     },
-    /// A trajectory step without points.
-    NoPoints {
+    /// A step's motion fails the trajectory check.
+    Trajectory {
         /// The step.
         step: StepRef,
-    },
-    /// A trajectory whose number of times and of points differ.
-    PointCount {
-        /// The step.
-        step: StepRef,
-        /// Number of times.
-        times: usize,
-        /// Number of points.
-        points: usize,
-    },
-    /// A joint that is not an actuated joint of the robot.
-    UnknownJoint {
-        /// The step.
-        step: StepRef,
-        /// The name given.
-        joint: String,
-        /// The robot model.
-        robot: String,
-    },
-    /// A joint named twice in one trajectory.
-    DuplicateJoint {
-        /// The step.
-        step: StepRef,
-        /// The joint.
-        joint: String,
-    },
-    /// A point with a number of values other than the number of joints.
-    PointLength {
-        /// The step.
-        step: StepRef,
-        /// The point's index.
-        point: usize,
-        /// Its number of values.
-        values: usize,
-        /// The number of joints named.
-        joints: usize,
-    },
-    /// A NaN or infinite time or position.
-    NotFinite {
-        /// The step.
-        step: StepRef,
-        /// Which number ("time of point 2", "joint r_elbow at point 1").
-        what: String,
-        /// Its value.
-        value: f64,
-    },
-    /// The first time is not 0.
-    FirstTimeNotZero {
-        /// The step.
-        step: StepRef,
-        /// The first time (s).
-        time: f64,
-    },
-    /// A time not after the one before it.
-    TimesNotIncreasing {
-        /// The step.
-        step: StepRef,
-        /// The point whose time it is.
-        point: usize,
-        /// Its time (s).
-        time: f64,
-        /// The time of the point before (s).
-        previous: f64,
-    },
-    /// A position outside a joint's limits.
-    OutOfLimits {
-        /// The step.
-        step: StepRef,
-        /// The joint.
-        joint: String,
-        /// The point.
-        point: usize,
-        /// The position.
-        value: f64,
-        /// The joint's lower limit.
-        lower: f64,
-        /// The joint's upper limit.
-        upper: f64,
-    },
-    /// A joint faster than its velocity limit between two consecutive points.
-    TooFast {
-        /// The step.
-        step: StepRef,
-        /// The joint.
-        joint: String,
-        /// The first of the two points.
-        point: usize,
-        /// The speed between them (rad/s or m/s).
-        speed: f64,
-        /// The joint's velocity limit.
-        limit: f64,
+        /// What is wrong with its trajectory.
+        problem: TrajectoryProblem,
     },
     /// A hand the robot does not have.
     UnknownHand {
@@ -221,34 +129,8 @@ pub enum Rejection {
         /// What the hand holds ("" for nothing).
         held: String,
     },
-    /// The plan's first motion of a joint does not start where the robot is.
-    StartMismatch {
-        /// The step.
-        step: StepRef,
-        /// The joint.
-        joint: String,
-        /// Its position at the step's first point.
-        value: f64,
-        /// Its current position.
-        current: f64,
-        /// The tolerance.
-        tolerance: f64,
-    },
-    /// A step does not start where an earlier step leaves a joint.
-    Discontinuity {
-        /// The step.
-        step: StepRef,
-        /// The joint.
-        joint: String,
-        /// Its position at the step's first point.
-        value: f64,
-        /// The earlier step that moved it last.
-        previous_step: StepRef,
-        /// Where that step leaves it.
-        previous: f64,
-        /// The tolerance.
-        tolerance: f64,
-    },
+    /// A motion does not start where the robot is, or where an earlier step leaves it.
+    Start(StartProblem),
     /// Another plan is being executed.
     Busy {
         /// The plan being executed.
@@ -265,65 +147,7 @@ impl std::fmt::Display for Rejection {
                 f,
                 "{step}: unknown step kind {code} (0 trajectory, 1 close hand, 2 open hand, 3 attach, 4 detach)"
             ),
-            NoPoints { step } => write!(f, "{step}: trajectory has no points"),
-            PointCount {
-                step,
-                times,
-                points,
-            } => write!(f, "{step}: trajectory has {times} times but {points} points"),
-            UnknownJoint { step, joint, robot } => write!(
-                f,
-                "{step}: unknown joint '{joint}' (not an actuated joint of {robot})"
-            ),
-            DuplicateJoint { step, joint } => {
-                write!(f, "{step}: joint '{joint}' named twice in the trajectory")
-            }
-            PointLength {
-                step,
-                point,
-                values,
-                joints,
-            } => write!(
-                f,
-                "{step}: point {point} has {values} values for {joints} joints"
-            ),
-            NotFinite { step, what, value } => {
-                write!(f, "{step}: {what} is {value}, not a finite number")
-            }
-            FirstTimeNotZero { step, time } => {
-                write!(f, "{step}: trajectory starts at {time} s, not at 0")
-            }
-            TimesNotIncreasing {
-                step,
-                point,
-                time,
-                previous,
-            } => write!(
-                f,
-                "{step}: times not strictly increasing: point {point} at {time} s after {previous} s"
-            ),
-            OutOfLimits {
-                step,
-                joint,
-                point,
-                value,
-                lower,
-                upper,
-            } => write!(
-                f,
-                "{step}: joint {joint} at point {point} is {value:.4}, outside its limits [{lower:.4}, {upper:.4}]"
-            ),
-            TooFast {
-                step,
-                joint,
-                point,
-                speed,
-                limit,
-            } => write!(
-                f,
-                "{step}: joint {joint} moves at {speed:.4}/s between points {point} and {}, above its velocity limit {limit:.4}/s",
-                point + 1
-            ),
+            Trajectory { step, problem } => write!(f, "{step}: {problem}"),
             UnknownHand { step, hand, known } => {
                 write!(f, "{step}: unknown hand '{hand}' (hands: {known})")
             }
@@ -357,27 +181,7 @@ impl std::fmt::Display for Rejection {
                     )
                 }
             }
-            StartMismatch {
-                step,
-                joint,
-                value,
-                current,
-                tolerance,
-            } => write!(
-                f,
-                "plan does not start at the current state: {step} starts joint {joint} at {value:.4}, the robot is at {current:.4} (tolerance {tolerance})"
-            ),
-            Discontinuity {
-                step,
-                joint,
-                value,
-                previous_step,
-                previous,
-                tolerance,
-            } => write!(
-                f,
-                "{step} does not start where {previous_step} ends: joint {joint} at {value:.4}, left at {previous:.4} (tolerance {tolerance})"
-            ),
+            Start(problem) => write!(f, "{problem}"),
             Busy { plan_id } => write!(f, "busy with plan {plan_id}"),
         }
     }
@@ -405,27 +209,32 @@ impl PlanIds {
     }
 }
 
-/// A step that passed [`prepare`]: known kind, joints and hand resolved to indices.
+/// A step that passed [`prepare`]: joints and hand resolved to indices.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheckedStep {
-    kind: StepKind,
+    kind: Kind,
     label: String,
+    /// Empty for attach and detach.
+    trajectory: Trajectory,
     joints: Vec<usize>,
-    times: Vec<f64>,
-    positions: Vec<Vec<f64>>,
     hand: Option<usize>,
     object: String,
 }
 
 impl CheckedStep {
-    /// Its kind (never [`StepKind::Unknown`]).
-    pub fn kind(&self) -> StepKind {
+    /// Its kind.
+    pub fn kind(&self) -> Kind {
         self.kind
     }
 
     /// Its label.
     pub fn label(&self) -> &str {
         &self.label
+    }
+
+    /// Its trajectory (empty for attach and detach).
+    pub fn trajectory(&self) -> &Trajectory {
+        &self.trajectory
     }
 
     /// Indices of the joints its trajectory moves (empty for attach and detach).
@@ -435,12 +244,12 @@ impl CheckedStep {
 
     /// The trajectory's times (s from the step's start).
     pub fn times(&self) -> &[f64] {
-        &self.times
+        &self.trajectory.times
     }
 
     /// The trajectory's points, values in [`CheckedStep::joints`] order.
     pub fn positions(&self) -> &[Vec<f64>] {
-        &self.positions
+        &self.trajectory.positions
     }
 
     /// The hand's index, for close, open, attach and detach.
@@ -448,7 +257,7 @@ impl CheckedStep {
         self.hand
     }
 
-    /// The object attached or detached ("" for none).
+    /// The object attached or detached ("" for none, and for the motions).
     pub fn object(&self) -> &str {
         &self.object
     }
@@ -456,7 +265,7 @@ impl CheckedStep {
     /// How long the step takes (s): its last time, 0 for attach, detach and empty
     /// trajectories.
     pub fn duration(&self) -> f64 {
-        self.times.last().copied().unwrap_or(0.0)
+        self.trajectory.duration()
     }
 }
 
@@ -503,6 +312,10 @@ impl CheckedPlan {
 
 /// The checks of a plan that do not depend on the robot's state (see the module's
 /// documentation); on success the plan with names resolved.
+///
+/// # Errors
+///
+/// The first problem found, step by step in order (hand, object, then motion of each step).
 pub fn prepare(
     plan: &Plan,
     space: &JointSpace,
@@ -511,184 +324,82 @@ pub fn prepare(
     if plan.steps.is_empty() {
         return Err(Rejection::NoSteps);
     }
-    let mut steps = Vec::with_capacity(plan.steps.len());
-    for (index, s) in plan.steps.iter().enumerate() {
-        let step = StepRef {
-            index,
-            label: s.label.clone(),
-        };
-        if let StepKind::Unknown(code) = s.kind {
-            return Err(Rejection::UnknownStepKind { step, code });
-        }
-        let hand = if s.kind.names_hand() {
-            match space.hand(&s.hand) {
-                Some(h) => Some(h),
-                None => {
-                    return Err(Rejection::UnknownHand {
-                        step,
-                        hand: s.hand.clone(),
-                        known: space.hands().join(", "),
-                    })
-                }
-            }
-        } else {
-            None
-        };
-        if s.kind == StepKind::Attach && s.object.is_empty() {
-            return Err(Rejection::NoObject { step });
-        }
-        let (joints, times, positions) = if s.kind.is_motion() {
-            check_trajectory(&step, s.kind, &s.trajectory, space, cfg)?;
-            let joints = s
-                .trajectory
-                .joint_names
-                .iter()
-                .filter_map(|n| space.joint(n))
-                .collect();
-            (
-                joints,
-                s.trajectory.times.clone(),
-                s.trajectory.positions.clone(),
-            )
-        } else {
-            (Vec::new(), Vec::new(), Vec::new())
-        };
-        steps.push(CheckedStep {
-            kind: s.kind,
-            label: s.label.clone(),
-            joints,
-            times,
-            positions,
-            hand,
-            object: s.object.clone(),
-        });
-    }
     Ok(CheckedPlan {
         ids: PlanIds::of(plan),
-        steps,
+        steps: prepare_steps(&plan.steps, space, &cfg.tolerances())?,
     })
 }
 
-fn check_trajectory(
-    step: &StepRef,
-    kind: StepKind,
-    t: &crate::plan::Trajectory,
+/// The reason to refuse a plan message whose step `before.len()` could not be read into a
+/// [`plan::Step`] (`at`, e.g. [`Rejection::UnknownStepKind`]): the first problem of the steps
+/// before it, as [`prepare`] finds them, else `at`. A message is so refused for its first
+/// faulty step, as when every step was read and checked in one pass.
+pub fn reject_unreadable(
+    before: &[Step],
+    at: Rejection,
     space: &JointSpace,
     cfg: &CheckConfig,
-) -> std::result::Result<(), Rejection> {
-    let step = || step.clone();
-    if kind == StepKind::Trajectory && t.times.is_empty() {
-        return Err(Rejection::NoPoints { step: step() });
+) -> Rejection {
+    match prepare_steps(before, space, &cfg.tolerances()) {
+        Err(r) => r,
+        Ok(_) => at,
     }
-    if t.times.len() != t.positions.len() {
-        return Err(Rejection::PointCount {
-            step: step(),
-            times: t.times.len(),
-            points: t.positions.len(),
-        });
-    }
-    let mut joints = Vec::with_capacity(t.joint_names.len());
-    for name in &t.joint_names {
-        let Some(j) = space.joint(name) else {
-            return Err(Rejection::UnknownJoint {
-                step: step(),
-                joint: name.clone(),
-                robot: space.robot().to_string(),
-            });
-        };
-        if joints.contains(&j) {
-            return Err(Rejection::DuplicateJoint {
-                step: step(),
-                joint: name.clone(),
-            });
-        }
-        joints.push(j);
-    }
-    for (k, row) in t.positions.iter().enumerate() {
-        if row.len() != joints.len() {
-            return Err(Rejection::PointLength {
-                step: step(),
-                point: k,
-                values: row.len(),
-                joints: joints.len(),
-            });
-        }
-    }
-    for (k, &time) in t.times.iter().enumerate() {
-        if !time.is_finite() {
-            return Err(Rejection::NotFinite {
-                step: step(),
-                what: format!("the time of point {k}"),
-                value: time,
+}
+
+fn prepare_steps(
+    steps: &[Step],
+    space: &JointSpace,
+    tol: &Tolerances,
+) -> std::result::Result<Vec<CheckedStep>, Rejection> {
+    steps
+        .iter()
+        .enumerate()
+        .map(|(index, s)| prepare_step(index, s, space, tol))
+        .collect()
+}
+
+fn prepare_step(
+    index: usize,
+    s: &Step,
+    space: &JointSpace,
+    tol: &Tolerances,
+) -> std::result::Result<CheckedStep, Rejection> {
+    let hand = match s.action.hand() {
+        Some(name) => Some(space.hand(name).ok_or_else(|| Rejection::UnknownHand {
+            step: s.reference(index),
+            hand: name.to_string(),
+            known: space.hands().join(", "),
+        })?),
+        None => None,
+    };
+    if let Action::Attach { object, .. } = &s.action {
+        if object.is_empty() {
+            return Err(Rejection::NoObject {
+                step: s.reference(index),
             });
         }
     }
-    for (k, row) in t.positions.iter().enumerate() {
-        for (c, &v) in row.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(Rejection::NotFinite {
-                    step: step(),
-                    what: format!("joint {} at point {k}", t.joint_names[c]),
-                    value: v,
-                });
-            }
-        }
-    }
-    if let Some(&t0) = t.times.first() {
-        if t0.abs() > 1e-9 {
-            return Err(Rejection::FirstTimeNotZero {
-                step: step(),
-                time: t0,
-            });
-        }
-    }
-    for k in 1..t.times.len() {
-        if t.times[k] <= t.times[k - 1] {
-            return Err(Rejection::TimesNotIncreasing {
-                step: step(),
-                point: k,
-                time: t.times[k],
-                previous: t.times[k - 1],
-            });
-        }
-    }
-    let limits = space.limits();
-    for (k, row) in t.positions.iter().enumerate() {
-        for (c, &v) in row.iter().enumerate() {
-            let l = limits[joints[c]];
-            if v < l.lower - cfg.position_tolerance || v > l.upper + cfg.position_tolerance {
-                return Err(Rejection::OutOfLimits {
-                    step: step(),
-                    joint: t.joint_names[c].clone(),
-                    point: k,
-                    value: v,
-                    lower: l.lower,
-                    upper: l.upper,
-                });
-            }
-        }
-    }
-    for k in 0..t.times.len().saturating_sub(1) {
-        let dt = t.times[k + 1] - t.times[k];
-        for (c, &j) in joints.iter().enumerate() {
-            let speed = (t.positions[k + 1][c] - t.positions[k][c]).abs() / dt;
-            let limit = limits[j].velocity;
-            if speed > limit * (1.0 + cfg.velocity_tolerance) + 1e-9 {
-                return Err(Rejection::TooFast {
-                    step: step(),
-                    joint: t.joint_names[c].clone(),
-                    point: k,
-                    speed,
-                    limit,
-                });
-            }
-        }
-    }
-    Ok(())
+    let joints =
+        plan::check_motion(&s.action, space, tol).map_err(|problem| Rejection::Trajectory {
+            step: s.reference(index),
+            problem,
+        })?;
+    Ok(CheckedStep {
+        kind: s.kind(),
+        label: s.label.clone(),
+        trajectory: s.action.trajectory().cloned().unwrap_or_default(),
+        joints,
+        hand,
+        object: s.action.object().unwrap_or_default().to_string(),
+    })
 }
 
 /// The checks of a prepared plan against the robot's state: joint positions `q` (in the joint
 /// space's order) and the object each hand holds (see the module's documentation).
+///
+/// # Errors
+///
+/// The first problem found, step by step in order.
 pub fn check_start(
     plan: &CheckedPlan,
     space: &JointSpace,
@@ -696,55 +407,22 @@ pub fn check_start(
     held: &[String],
     cfg: &CheckConfig,
 ) -> std::result::Result<(), Rejection> {
-    let mut sim = q.to_vec();
+    let mut start = StartCheck::new(q, cfg.start_tolerance);
     let mut held = held.to_vec();
-    let mut moved_by: Vec<Option<usize>> = vec![None; sim.len()];
-    let tol = cfg.start_tolerance;
     for (i, s) in plan.steps.iter().enumerate() {
         match s.kind {
-            StepKind::Trajectory | StepKind::CloseHand | StepKind::OpenHand => {
-                let (Some(first), Some(last)) = (s.positions.first(), s.positions.last()) else {
-                    continue;
-                };
-                for (c, &j) in s.joints.iter().enumerate() {
-                    let (Some(&now), Some(&v)) = (sim.get(j), first.get(c)) else {
-                        continue;
-                    };
-                    if (v - now).abs() > tol {
-                        let joint = space.names()[j].clone();
-                        return Err(match moved_by[j] {
-                            None => Rejection::StartMismatch {
-                                step: plan.step_ref(i),
-                                joint,
-                                value: v,
-                                current: now,
-                                tolerance: tol,
-                            },
-                            Some(p) => Rejection::Discontinuity {
-                                step: plan.step_ref(i),
-                                joint,
-                                value: v,
-                                previous_step: plan.step_ref(p),
-                                previous: now,
-                                tolerance: tol,
-                            },
-                        });
-                    }
-                }
-                for (c, &j) in s.joints.iter().enumerate() {
-                    if let (Some(slot), Some(&v)) = (sim.get_mut(j), last.get(c)) {
-                        *slot = v;
-                        moved_by[j] = Some(i);
-                    }
-                }
+            Kind::Move | Kind::CloseHand | Kind::OpenHand => {
+                start
+                    .follow(&plan.step_ref(i), &s.trajectory, &s.joints)
+                    .map_err(Rejection::Start)?;
             }
-            StepKind::Attach | StepKind::Detach => {
+            Kind::Attach | Kind::Detach => {
                 let Some(h) = s.hand else { continue };
                 let (Some(slot), Some(hand)) = (held.get_mut(h), space.hands().get(h)) else {
                     continue;
                 };
                 let hand = hand.clone();
-                if s.kind == StepKind::Attach {
+                if s.kind == Kind::Attach {
                     if !slot.is_empty() && *slot != s.object {
                         return Err(Rejection::HandHoldsOther {
                             step: plan.step_ref(i),
@@ -766,13 +444,16 @@ pub fn check_start(
                     slot.clear();
                 }
             }
-            StepKind::Unknown(_) => {}
         }
     }
     Ok(())
 }
 
 /// Both checks: [`prepare`] then [`check_start`].
+///
+/// # Errors
+///
+/// The first problem found by [`prepare`], else by [`check_start`].
 pub fn check(
     plan: &Plan,
     space: &JointSpace,
@@ -788,8 +469,9 @@ pub fn check(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::{StepKind, Trajectory};
     use crate::test_support::*;
+    use plan::Trajectory;
+    use TrajectoryProblem as P;
 
     const Q0: [f64; 3] = [0.0, 0.0, 0.0];
 
@@ -827,37 +509,58 @@ mod tests {
     #[test]
     fn empty_plan_and_unknown_step_kind() {
         assert_eq!(reject(&plan(1, vec![])), Rejection::NoSteps);
-        let mut p = pick_plan(1);
-        p.steps[2].kind = StepKind::from_code(9);
-        let r = reject(&p);
+        // A step of an unknown kind is no plan step: the process refuses it where it reads the
+        // message (messages.rs, whose tests send step 2 of this plan with kind 9). The reason
+        // is the first faulty step's, so a fault before it comes first.
+        let p = pick_plan(1);
+        let r = reject_unreadable(
+            &p.steps[..2],
+            Rejection::UnknownStepKind {
+                step: p.steps[2].reference(2),
+                code: 9,
+            },
+            &space(),
+            &CheckConfig::default(),
+        );
         assert!(matches!(r, Rejection::UnknownStepKind { code: 9, ref step } if step.index == 2));
         assert!(
             r.to_string()
                 .starts_with("step 2 (attach): unknown step kind 9"),
             "{r}"
         );
+        let mut before = p.steps[..2].to_vec();
+        *hand_mut(&mut before[1]) = "right_hand".into();
+        let r = reject_unreadable(&before, r, &space(), &CheckConfig::default());
+        assert!(matches!(r, Rejection::UnknownHand { ref step, .. } if step.index == 1));
     }
 
     #[test]
     fn trajectory_shape_errors() {
         assert!(matches!(
             reject(&one(traj(&["a"], &[], &[]))),
-            Rejection::NoPoints { .. }
+            Rejection::Trajectory {
+                problem: P::NoPoints,
+                ..
+            }
         ));
         assert!(matches!(
             reject(&one(traj(&["a"], &[0.0, 1.0], &[&[0.0]]))),
-            Rejection::PointCount {
-                times: 2,
-                points: 1,
+            Rejection::Trajectory {
+                problem: P::PointCount {
+                    times: 2,
+                    points: 1,
+                },
                 ..
             }
         ));
         assert!(matches!(
             reject(&one(traj(&["a", "b"], &[0.0], &[&[0.0]]))),
-            Rejection::PointLength {
-                point: 0,
-                values: 1,
-                joints: 2,
+            Rejection::Trajectory {
+                problem: P::PointLength {
+                    point: 0,
+                    values: 1,
+                    joints: 2,
+                },
                 ..
             }
         ));
@@ -871,7 +574,9 @@ mod tests {
     #[test]
     fn unknown_joint_is_named() {
         let r = reject(&one(traj(&["a", "elbow"], &[0.0], &[&[0.0, 0.0]])));
-        assert!(matches!(r, Rejection::UnknownJoint { ref joint, .. } if joint == "elbow"));
+        assert!(
+            matches!(r, Rejection::Trajectory { problem: P::UnknownJoint { ref joint, .. }, .. } if joint == "elbow")
+        );
         assert_eq!(
             r.to_string(),
             "step 0 (m): unknown joint 'elbow' (not an actuated joint of toy)"
@@ -882,7 +587,7 @@ mod tests {
     fn nan_and_infinity_anywhere_are_rejected() {
         let r = reject(&one(traj(&["a"], &[0.0, f64::NAN], &[&[0.0], &[0.1]])));
         assert!(
-            matches!(r, Rejection::NotFinite { ref what, .. } if what == "the time of point 1")
+            matches!(r, Rejection::Trajectory { problem: P::NotFinite { ref what, .. }, .. } if what == "the time of point 1")
         );
         let r = reject(&one(traj(
             &["a", "b"],
@@ -891,7 +596,9 @@ mod tests {
         )));
         assert!(r.to_string().contains("joint b at point 1 is inf"), "{r}");
         let r = reject(&one(traj(&["a"], &[0.0], &[&[f64::NAN]])));
-        assert!(matches!(r, Rejection::NotFinite { value, .. } if value.is_nan()));
+        assert!(
+            matches!(r, Rejection::Trajectory { problem: P::NotFinite { value, .. }, .. } if value.is_nan())
+        );
     }
 
     #[test]
@@ -899,12 +606,12 @@ mod tests {
         let r = reject(&one(traj(&["a"], &[0.5, 1.0], &[&[0.0], &[0.1]])));
         assert_eq!(
             r,
-            Rejection::FirstTimeNotZero {
+            Rejection::Trajectory {
                 step: StepRef {
                     index: 0,
                     label: "m".into()
                 },
-                time: 0.5
+                problem: P::FirstTimeNotZero { time: 0.5 }
             }
         );
         let r = reject(&one(traj(
@@ -913,7 +620,13 @@ mod tests {
             &[&[0.0], &[0.1], &[0.2]],
         )));
         assert!(
-            matches!(r, Rejection::TimesNotIncreasing { point: 2, .. }),
+            matches!(
+                r,
+                Rejection::Trajectory {
+                    problem: P::TimesNotIncreasing { point: 2, .. },
+                    ..
+                }
+            ),
             "{r}"
         );
         let r = reject(&one(traj(
@@ -922,7 +635,7 @@ mod tests {
             &[&[0.0], &[0.1], &[0.2]],
         )));
         assert!(
-            matches!(r, Rejection::TimesNotIncreasing { point: 2, time, previous, .. } if time == 0.5 && previous == 1.0)
+            matches!(r, Rejection::Trajectory { problem: P::TimesNotIncreasing { point: 2, time, previous }, .. } if time == 0.5 && previous == 1.0)
         );
     }
 
@@ -934,7 +647,7 @@ mod tests {
             &[&[0.0], &[2.0], &[2.5]],
         )));
         assert!(
-            matches!(r, Rejection::OutOfLimits { ref joint, point: 2, value, .. } if joint == "b" && value == 2.5)
+            matches!(r, Rejection::Trajectory { problem: P::OutOfLimits { ref joint, point: 2, value, .. }, .. } if joint == "b" && value == 2.5)
         );
         assert_eq!(
             r.to_string(),
@@ -960,7 +673,7 @@ mod tests {
         assert!(check(&at(1.0099), &space(), &Q0, &empty(), &cfg).is_ok());
         let r = check(&at(1.02), &space(), &Q0, &empty(), &cfg).unwrap_err();
         assert!(
-            matches!(r, Rejection::TooFast { ref joint, point: 0, speed, limit, .. } if joint == "b" && (speed - 2.04).abs() < 1e-9 && limit == 2.0),
+            matches!(r, Rejection::Trajectory { problem: P::TooFast { ref joint, point: 0, speed, limit }, .. } if joint == "b" && (speed - 2.04).abs() < 1e-9 && limit == 2.0),
             "{r}"
         );
         assert!(r.to_string().contains("between points 0 and 1"), "{r}");
@@ -971,14 +684,14 @@ mod tests {
     #[test]
     fn hands_and_objects() {
         let mut p = pick_plan(1);
-        p.steps[1].hand = "right_hand".into();
+        *hand_mut(&mut p.steps[1]) = "right_hand".into();
         let r = reject(&p);
         assert_eq!(
             r.to_string(),
             "step 1 (close hand): unknown hand 'right_hand' (hands: right, left)"
         );
         let mut p = pick_plan(1);
-        p.steps[2].object.clear();
+        object_mut(&mut p.steps[2]).clear();
         assert!(matches!(reject(&p), Rejection::NoObject { .. }));
         // Attach to a hand holding something else; detach what it does not hold.
         let held = vec!["plate".to_string(), String::new()];
@@ -987,21 +700,13 @@ mod tests {
             matches!(r, Rejection::HandHoldsOther { ref held, ref object, .. } if held == "plate" && object == "cup")
         );
         let mut p = pick_plan(1);
-        p.steps[5].object = "bowl".into();
+        *object_mut(&mut p.steps[5]) = "bowl".into();
         let r = reject(&p);
         assert_eq!(
             r.to_string(),
             "step 5 (detach): cannot detach 'bowl', hand right holds 'cup'"
         );
-        let detach_only = plan(
-            2,
-            vec![hand_step(
-                StepKind::Detach,
-                "left",
-                "",
-                Trajectory::default(),
-            )],
-        );
+        let detach_only = plan(2, vec![detach("left", "")]);
         assert!(matches!(reject(&detach_only), Rejection::NotHeld { .. }));
         // Detaching with no object named lets go of whatever the hand holds.
         let held = vec![String::new(), "cup".to_string()];
@@ -1014,7 +719,7 @@ mod tests {
         let cfg = CheckConfig::default();
         let r = check(&pick_plan(1), &space(), &q, &empty(), &cfg).unwrap_err();
         assert!(
-            matches!(r, Rejection::StartMismatch { ref joint, value, current, .. } if joint == "a" && value == 0.0 && current == 0.2)
+            matches!(r, Rejection::Start(StartProblem::Mismatch { ref joint, value, current, .. }) if joint == "a" && value == 0.0 && current == 0.2)
         );
         assert!(
             r.to_string()
@@ -1032,18 +737,18 @@ mod tests {
         let q = [0.0, 0.0, 0.5];
         let r = check(&pick_plan(1), &space(), &q, &empty(), &cfg).unwrap_err();
         assert!(
-            matches!(r, Rejection::StartMismatch { ref joint, ref step, .. } if joint == "f" && step.index == 1)
+            matches!(r, Rejection::Start(StartProblem::Mismatch { ref joint, ref step, .. }) if joint == "f" && step.index == 1)
         );
     }
 
     #[test]
     fn later_steps_start_where_the_earlier_ones_end() {
         let mut p = pick_plan(1);
-        p.steps[3].trajectory.positions[0] = vec![0.45];
+        trajectory_mut(&mut p.steps[3]).positions[0] = vec![0.45];
         let r = reject(&p);
         assert!(matches!(
             r,
-            Rejection::Discontinuity { ref joint, ref previous_step, previous, .. }
+            Rejection::Start(StartProblem::Discontinuity { ref joint, ref previous_step, previous, .. })
                 if joint == "a" && previous_step.index == 0 && previous == 0.5
         ));
         assert_eq!(
@@ -1057,7 +762,7 @@ mod tests {
         let p = plan(
             1,
             vec![
-                hand_step(StepKind::CloseHand, "left", "", Trajectory::default()),
+                close("left", Trajectory::default()),
                 motion("wait", traj(&[], &[0.0, 1.0], &[&[], &[]])),
             ],
         );

@@ -17,8 +17,8 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use crossbeam_channel::{Receiver, Sender, TryRecvError, TrySendError};
 use executor::control_loop::{period_of, ControlLoop};
-use executor::error::{ExecutorError, Result};
-use executor::plan_check::{self, CheckConfig, CheckedPlan, PlanIds, Rejection};
+use executor::error::{Error, Result};
+use executor::plan_check::{CheckConfig, CheckedPlan, PlanIds, Rejection};
 use executor::{JointSpace, KinematicRobot, Service};
 use lcmtypes::channels;
 use lcmtypes::grasp::{self, ExecutorStatus, RobotState, StopRequest};
@@ -82,7 +82,7 @@ fn utime_now() -> i64 {
 pub fn serve(args: ServeArgs) -> Result<()> {
     let period = period_of(args.rate)?;
     if Duration::from_micros(args.spin_us) >= period {
-        return Err(ExecutorError::InvalidInput(format!(
+        return Err(Error::InvalidInput(format!(
             "the spin time ({} µs) must be shorter than the control period ({:.0} µs)",
             args.spin_us,
             period.as_secs_f64() * 1e6
@@ -91,13 +91,13 @@ pub fn serve(args: ServeArgs) -> Result<()> {
     let state_period = period_of(args.state_rate)?;
     let status_period = period_of(args.status_rate)?;
     if args.state_rate > args.rate {
-        return Err(ExecutorError::InvalidInput(format!(
+        return Err(Error::InvalidInput(format!(
             "the state rate ({} Hz) cannot exceed the control rate ({} Hz)",
             args.state_rate, args.rate
         )));
     }
     if !args.jitter_window.is_finite() || args.jitter_window <= 0.0 {
-        return Err(ExecutorError::InvalidInput(format!(
+        return Err(Error::InvalidInput(format!(
             "the jitter window must be a positive number of seconds, got {}",
             args.jitter_window
         )));
@@ -131,7 +131,7 @@ pub fn serve(args: ServeArgs) -> Result<()> {
             .spawn(move || {
                 let _ = done.send((name, f()));
             })
-            .map_err(|e| ExecutorError::Thread {
+            .map_err(|e| Error::Thread {
                 name,
                 what: e.to_string(),
             })
@@ -167,12 +167,12 @@ pub fn serve(args: ServeArgs) -> Result<()> {
         args.status_rate
     );
     match done_rx.recv() {
-        Ok((name, Ok(()))) => Err(ExecutorError::Thread {
+        Ok((name, Ok(()))) => Err(Error::Thread {
             name,
             what: "ended".into(),
         }),
         Ok((_, Err(e))) => Err(e),
-        Err(_) => Err(ExecutorError::Thread {
+        Err(_) => Err(Error::Thread {
             name: "all",
             what: "ended".into(),
         }),
@@ -193,7 +193,7 @@ fn receive_loop(
     to_control: &Sender<Input>,
 ) -> Result<()> {
     let send = |input: Input| {
-        to_control.send(input).map_err(|_| ExecutorError::Thread {
+        to_control.send(input).map_err(|_| Error::Thread {
             name: "lcm-rx",
             what: "the control thread is gone".into(),
         })
@@ -209,9 +209,8 @@ fn receive_loop(
         for item in plans.receiver().try_iter() {
             send(match item {
                 Ok(r) => {
-                    let plan = crate::messages::plan_of(&r.msg);
-                    let prepared = plan_check::prepare(&plan, space, cfg);
-                    Input::Plan(PlanIds::of(&plan), Box::new(prepared))
+                    let (ids, prepared) = crate::messages::prepare(&r.msg, space, cfg);
+                    Input::Plan(ids, Box::new(prepared))
                 }
                 Err(f) => Input::BadPlan(describe(&f)),
             })?;
@@ -242,7 +241,7 @@ fn control_loop(
             }
             Ok(())
         }
-        Err(TrySendError::Disconnected(_)) => Err(ExecutorError::Thread {
+        Err(TrySendError::Disconnected(_)) => Err(Error::Thread {
             name: "control",
             what: "the publishing thread is gone".into(),
         }),
@@ -260,7 +259,7 @@ fn control_loop(
                 Ok(Input::BadStop(what)) => service.handle_bad_stop_message(&what),
                 Err(TryRecvError::Empty) => break,
                 Err(TryRecvError::Disconnected) => {
-                    return Err(ExecutorError::Thread {
+                    return Err(Error::Thread {
                         name: "control",
                         what: "the receiving thread is gone".into(),
                     })

@@ -23,8 +23,8 @@
 
 use crate::joint_space::JointSpace;
 use crate::kinematic_robot::{Event, KinematicRobot};
-use crate::plan::Plan;
 use crate::plan_check::{self, CheckConfig, CheckedPlan, PlanIds, Rejection};
+use plan::Plan;
 
 /// The executor's state (the status' `state`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -336,7 +336,7 @@ mod tests {
         let mut s = service();
         s.take_updates();
         let mut p = pick_plan(2);
-        p.steps[0].trajectory.joint_names[0] = "nope".into();
+        trajectory_mut(&mut p.steps[0]).joint_names[0] = "nope".into();
         let r = s.handle_plan(&p).unwrap_err();
         let u = s.take_updates();
         assert_eq!(states(&u), vec![State::Rejected]);

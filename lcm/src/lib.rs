@@ -20,3 +20,11 @@ pub use transport::{
     default_url, DecodeFailure, HandlerThread, Lcm, RawMessage, RawSubscription, Received,
     Subscription,
 };
+
+/// The time now in LCM's `utime` convention: microseconds since the Unix epoch (0 if the clock
+/// is before the epoch, `i64::MAX` past the year 294,247).
+pub fn utime_now() -> i64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_micros()).unwrap_or(i64::MAX))
+}

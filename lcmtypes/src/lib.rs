@@ -17,3 +17,4 @@
 include!(concat!(env!("OUT_DIR"), "/lcmtypes.rs"));
 
 pub mod channels;
+pub mod plan_message;

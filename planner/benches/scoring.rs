@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use planner::distance_map::{compute, DistanceMapParams};
-use planner::precompute::model_hashes;
+use grasp::precompute::model_hashes;
 use planner::scoring::{score_grasps, ScoringParams};
-use planner::GraspSet;
+use grasp::GraspSet;
 use robots::{Environment, Pose};
 
 fn main() {

@@ -15,9 +15,9 @@ use rand_chacha::ChaCha8Rng;
 use robots::Robot;
 use serde::Serialize;
 
-use crate::grasp_set::GraspSet;
-use crate::scene::{PlanningScene, Scene};
-use crate::scene_generator::{random_scene, RandomSceneParams};
+use grasp::grasp_set::GraspSet;
+use scene::scene::{PlanningScene, Scene};
+use scene::scene_generator::{random_scene, RandomSceneParams};
 use crate::task_plan::{plan_reach, rank, PlannerParams};
 use crate::validation::GraspProblem;
 use crate::Result;
@@ -121,7 +121,7 @@ pub struct Summary {
 
 /// The median of some values (0 for none), as the box plots compute it.
 pub fn median(values: &[f64]) -> f64 {
-    crate::plot::box_stats(values).map_or(0.0, |b| b.median)
+    box_stats(values).map_or(0.0, |b| b.median)
 }
 
 fn summarise(scenes: &[SceneResult]) -> Summary {
@@ -278,7 +278,7 @@ pub fn run_scene(
         obstacles: scene
             .bodies
             .iter()
-            .filter(|b| b.kind == crate::scene::BodyKind::Obstacle)
+            .filter(|b| b.kind == scene::scene::BodyKind::Obstacle)
             .count(),
         naive,
         naive_mean,
@@ -310,35 +310,58 @@ pub fn paper_figures(robot: &str, object: &str) -> Option<(f64, f64)> {
         .map(|&(_, _, share, ratio)| (share, ratio))
 }
 
-/// The Markdown table of results next to the paper's.
-pub fn markdown_table(results: &[ObjectResult]) -> String {
-    let mut s = String::from(
-        "| robot | object | grasps | scenes (skipped) | scoring beat naive | paper | mean ratio naive/scored | paper | median ratio | mean naive | mean scored | best scored | median map + scores | median scene → grasp + path | paths found |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-    );
-    for r in results {
-        let m = &r.summary;
-        let (ps, pr) = paper_figures(&r.robot, &r.object)
-            .map(|(a, b)| (format!("{:.0} %", 100.0 * a), format!("{b}")))
-            .unwrap_or_default();
-        s.push_str(&format!(
-            "| {} | {} | {} | {} ({}) | {:.0} % | {} | {:.2} | {} | {:.2} | {:.1} | {:.2} | {} | {:.1} ms | {:.1} ms | {:.0} % |\n",
-            r.robot,
-            r.object,
-            r.grasps,
-            m.scenes,
-            r.skipped,
-            100.0 * m.beat_share,
-            ps,
-            m.mean_ratio,
-            pr,
-            m.median_ratio,
-            m.mean_naive,
-            m.mean_scored,
-            m.best_scored,
-            1e3 * m.median_map_and_scores_s,
-            1e3 * m.median_total_s,
-            100.0 * m.reached_share
-        ));
-    }
-    s
+/// Five-number summary plus mean of a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoxStats {
+    /// Smallest value.
+    pub min: f64,
+    /// First quartile (25th percentile).
+    pub q1: f64,
+    /// Median (50th percentile).
+    pub median: f64,
+    /// Third quartile (75th percentile).
+    pub q3: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Arithmetic mean.
+    pub mean: f64,
+    /// Number of values.
+    pub n: usize,
 }
+
+/// Computes the box plot statistics of `values`.
+///
+/// Quartiles use linear interpolation between order statistics, like
+/// numpy's default `percentile(..., method="linear")`: with the values
+/// sorted as `x[0] <= ... <= x[n-1]`, the `p`-quantile is at position
+/// `h = p * (n - 1)` and equals `x[floor(h)] + (h - floor(h)) *
+/// (x[floor(h) + 1] - x[floor(h)])`. For `[1, 2, 3, 4]` this gives
+/// q1 = 1.75, median = 2.5 and q3 = 3.25.
+///
+/// Returns `None` for an empty slice, and also if any value is NaN (which
+/// has no place in an ordering); `figures::plot::box_plot` reports NaN as an error
+/// before it gets here.
+pub fn box_stats(values: &[f64]) -> Option<BoxStats> {
+    if values.is_empty() || values.iter().any(|v| v.is_nan()) {
+        return None;
+    }
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    let quantile = |p: f64| {
+        let h = p * (n - 1) as f64;
+        let lo = h.floor() as usize;
+        let hi = (lo + 1).min(n - 1);
+        sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+    };
+    Some(BoxStats {
+        min: sorted[0],
+        q1: quantile(0.25),
+        median: quantile(0.5),
+        q3: quantile(0.75),
+        max: sorted[n - 1],
+        mean: sorted.iter().sum::<f64>() / n as f64,
+        n,
+    })
+}
+

@@ -10,38 +10,187 @@ use std::time::Duration;
 
 use serde::Deserialize;
 
-use crate::grasp_set::GraspSet;
-use crate::precompute::model_hashes;
-use crate::scene_generator::RandomSceneParams;
 use crate::task_plan::PlannerParams;
 use crate::{Error, Result};
+use grasp::grasp_set::GraspSet;
+use grasp::precompute::model_hashes;
+use scene::scene_generator::RandomSceneParams;
 
-/// The shipped configuration, `planner/planner.toml`.
-pub fn default_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("planner.toml")
+/// The environment variable naming the configuration file used when no `--config` is given.
+pub const CONFIG_ENV: &str = "PLANNER_CONFIG";
+
+/// The environment variable naming the grasp-set directory used when no `--grasps` is given.
+pub const GRASPS_DIR_ENV: &str = "PLANNER_GRASPS_DIR";
+
+/// The environment variable naming the grasp-set cache used when no `--grasp-cache` is given.
+pub const GRASP_CACHE_ENV: &str = "PLANNER_GRASP_CACHE";
+
+/// The shipped configuration, `planner/planner.toml`, built into the binary.
+pub const BUILTIN_CONFIG: &str = include_str!("../planner.toml");
+
+/// The shipped configuration as a bundle of one file, `planner.toml`, for
+/// [`builtin_config_path`].
+pub static BUILTIN_CONFIG_FILES: assets::Bundle =
+    assets::Bundle::new("config", &[("planner.toml", BUILTIN_CONFIG.as_bytes())]);
+
+/// The shipped grasp sets, `planner/grasps/*.grasps`, built into the binary (by `build.rs`).
+pub static BUILTIN_GRASPS: assets::Bundle =
+    assets::Bundle::new("grasps", include!(concat!(env!("OUT_DIR"), "/grasps.rs")));
+
+/// A value of the environment variable `name`, if it is set and not empty.
+fn env_path(name: &str) -> Option<PathBuf> {
+    std::env::var_os(name)
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
 }
 
-/// The shipped grasp sets, `planner/grasps/`.
+/// An error of the `assets` crate as the planner's, with what to set instead.
+fn assets_error(e: assets::Error, what: &str, instead: &str) -> Error {
+    let hint = format!("needed for {what}; {instead}");
+    match e {
+        assets::Error::Io { path, source } => Error::Io {
+            path,
+            source: std::io::Error::new(source.kind(), format!("{source} ({hint})")),
+        },
+        e => Error::InvalidInput(format!("{e} ({hint})")),
+    }
+}
+
+/// A bundle unpacked into the user's cache directory (see [`assets::Bundle::materialise`]).
+fn materialise(bundle: &assets::Bundle, what: &str, instead: &str) -> Result<PathBuf> {
+    bundle.materialise().map_err(|e| {
+        assets_error(
+            e,
+            what,
+            &format!("{instead}, or XDG_CACHE_HOME or HOME to a writable directory"),
+        )
+    })
+}
+
+/// For the callers that want a plain path: the path, or one whose name tells the error (so
+/// that reading it fails with a message that says what went wrong).
+fn or_unavailable(r: Result<PathBuf>) -> PathBuf {
+    r.unwrap_or_else(|e| {
+        tracing::error!("{e}");
+        PathBuf::from(format!("<unavailable: {e}>"))
+    })
+}
+
+/// The built-in configuration ([`BUILTIN_CONFIG`]) as a file, unpacked into the user's cache
+/// directory (`$XDG_CACHE_HOME/grasp-stack/config-HASH/planner.toml`, else under
+/// `$HOME/.cache/grasp-stack/`), for people and tools that want to read it.
+pub fn builtin_config_path() -> Result<PathBuf> {
+    let dir = materialise(
+        &BUILTIN_CONFIG_FILES,
+        "the built-in configuration file",
+        &format!("give a configuration with --config or ${CONFIG_ENV}"),
+    )?;
+    Ok(dir.join("planner.toml"))
+}
+
+/// The configuration file: `path` if given (the `--config` option), else `$PLANNER_CONFIG` if
+/// set, else the built-in one as a file ([`builtin_config_path`]). [`Config::load`] takes the
+/// same choice without writing the built-in file.
+pub fn config_path_or(path: Option<&Path>) -> Result<PathBuf> {
+    match path.map(Path::to_path_buf).or_else(|| env_path(CONFIG_ENV)) {
+        Some(p) => Ok(p),
+        None => builtin_config_path(),
+    }
+}
+
+/// The configuration file used when none is given on the command line: `$PLANNER_CONFIG` if
+/// set, else the built-in one as a file ([`builtin_config_path`]).
+///
+/// For callers that want a plain path (tests, tools); when the built-in file cannot be
+/// written, the path returned does not exist and its name says why. [`Config::load`] needs no
+/// file for the built-in configuration.
+pub fn default_path() -> PathBuf {
+    or_unavailable(config_path_or(None))
+}
+
+/// The built-in grasp sets ([`BUILTIN_GRASPS`]) unpacked into the user's cache directory
+/// (`$XDG_CACHE_HOME/grasp-stack/grasps-HASH/`, else under `$HOME/.cache/grasp-stack/`).
+pub fn builtin_grasps_dir() -> Result<PathBuf> {
+    materialise(
+        &BUILTIN_GRASPS,
+        "the built-in grasp sets",
+        &format!("give a directory of grasp-set files with --grasps or ${GRASPS_DIR_ENV}"),
+    )
+}
+
+/// The directory of grasp-set files: `dir` if given (the `--grasps` option), else
+/// `$PLANNER_GRASPS_DIR` if set, else the built-in grasp sets ([`builtin_grasps_dir`]).
+pub fn grasps_dir_or(dir: Option<&Path>) -> Result<PathBuf> {
+    match dir
+        .map(Path::to_path_buf)
+        .or_else(|| env_path(GRASPS_DIR_ENV))
+    {
+        Some(d) => Ok(d),
+        None => builtin_grasps_dir(),
+    }
+}
+
+/// The grasp sets used when no directory is given: `$PLANNER_GRASPS_DIR` if set, else the
+/// built-in ones ([`builtin_grasps_dir`]).
+///
+/// For callers that want a plain path (tests, tools): when the built-in sets cannot be
+/// written, the path returned does not exist and its name says why. Prefer
+/// [`grasps_dir_or`].
 pub fn grasps_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("grasps")
+    or_unavailable(grasps_dir_or(None))
 }
 
 /// Where `planner serve` keeps the grasp sets it computes because a shipped one is missing or
-/// out of date: `build/grasp-cache/` at the top of the repository (derived data, not tracked).
+/// out of date: `dir` if given (the `--grasp-cache` option), else `$PLANNER_GRASP_CACHE` if
+/// set, else `grasp-sets/` in the user's cache directory (`$XDG_CACHE_HOME/grasp-stack/`,
+/// else `$HOME/.cache/grasp-stack/`). Nothing is created.
+pub fn grasp_cache_dir_or(dir: Option<&Path>) -> Result<PathBuf> {
+    if let Some(d) = dir
+        .map(Path::to_path_buf)
+        .or_else(|| env_path(GRASP_CACHE_ENV))
+    {
+        return Ok(d);
+    }
+    assets::cache_dir()
+        .map(|c| c.join("grasp-sets"))
+        .map_err(|e| {
+            assets_error(
+                e,
+                "the grasp-set cache",
+                &format!("give one with --grasp-cache or ${GRASP_CACHE_ENV}"),
+            )
+        })
+}
+
+/// [`grasp_cache_dir_or`] with no directory given.
+///
+/// For callers that want a plain path (tests, tools): when there is no cache directory, the
+/// path returned does not exist and its name says why.
 pub fn grasp_cache_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join("build")
-        .join("grasp-cache")
+    or_unavailable(grasp_cache_dir_or(None))
 }
 
 /// The grasp set of `robot`'s `hand` on `object` from `dir` (files named
-/// `ROBOT_HAND_OBJECT.grasps`, as `scripts/grasp-sets` writes them), checked against the
-/// current models' hashes.
+/// `ROBOT_HAND_OBJECT.grasps`, as `scripts/grasp-sets` writes them; see [`grasps_dir_or`] for
+/// the directory), checked against the current models' hashes. A missing file is an
+/// [`Error::Io`] that says where grasp sets come from.
 pub fn load_grasp_set(dir: &Path, robot: &str, hand: &str, object: &str) -> Result<GraspSet> {
     let path = dir.join(format!("{robot}_{hand}_{object}.grasps"));
     let (hand_hash, object_hash) = model_hashes(robot, object)?;
-    GraspSet::read_from(&path, Some(hand_hash), Some(object_hash))
+    match GraspSet::read_from(&path, Some(hand_hash), Some(object_hash)) {
+        Ok(set) => Ok(set),
+        Err(grasp::Error::FileMissing { path }) => Err(Error::Io {
+            path,
+            source: std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                format!(
+                    "no such grasp-set file (grasp sets come from --grasps DIR, else \
+                     ${GRASPS_DIR_ENV}, else the built-in ones)"
+                ),
+            ),
+        }),
+        Err(e) => Err(e.into()),
+    }
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -226,14 +375,36 @@ impl Config {
         })
     }
 
-    /// Reads a configuration file.
+    /// Reads a configuration file. A file that cannot be read is an [`Error::Io`] that says
+    /// where the configuration comes from.
     pub fn read(path: &Path) -> Result<Config> {
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
-            source,
+            source: std::io::Error::new(
+                source.kind(),
+                format!(
+                    "{source} (the configuration comes from --config FILE, else \
+                     ${CONFIG_ENV}, else the built-in one)"
+                ),
+            ),
         })?;
         Config::from_toml(&text)
             .map_err(|e| Error::InvalidInput(format!("{}: {e}", path.display())))
+    }
+
+    /// The built-in configuration ([`BUILTIN_CONFIG`], the shipped `planner/planner.toml`).
+    pub fn builtin() -> Result<Config> {
+        Config::from_toml(BUILTIN_CONFIG)
+            .map_err(|e| Error::InvalidInput(format!("the built-in configuration: {e}")))
+    }
+
+    /// The configuration: the file `path` if given (the `--config` option), else the file
+    /// named by `$PLANNER_CONFIG` if set, else the built-in one ([`Config::builtin`]).
+    pub fn load(path: Option<&Path>) -> Result<Config> {
+        match path.map(Path::to_path_buf).or_else(|| env_path(CONFIG_ENV)) {
+            Some(p) => Config::read(&p),
+            None => Config::builtin(),
+        }
     }
 
     /// The chain that moves `hand` of `robot`: the configured one, else `None` (the hand's own).
@@ -259,9 +430,9 @@ impl Config {
     }
 
     /// The parameters `robot`'s grasp sets are computed with: the defaults of
-    /// [`crate::precompute::PrecomputeParams`] with the robot's `grid_spacing`.
-    pub fn precompute_params(&self, robot: &str) -> crate::precompute::PrecomputeParams {
-        let mut p = crate::precompute::PrecomputeParams::default();
+    /// [`grasp::precompute::PrecomputeParams`] with the robot's `grid_spacing`.
+    pub fn precompute_params(&self, robot: &str) -> grasp::precompute::PrecomputeParams {
+        let mut p = grasp::precompute::PrecomputeParams::default();
         if let Some(g) = self.robots.get(robot).and_then(|r| r.grid_spacing) {
             p.spacing = g;
         }
@@ -298,6 +469,55 @@ mod tests {
         );
         assert_eq!(c.precompute_params("puma560_barrett").spacing, 0.01);
         assert_eq!(c.precompute_params("hrp2").spacing, 0.02);
+    }
+
+    #[test]
+    fn the_built_in_files_are_the_shipped_ones() {
+        // Tests may use the source tree; the library does not.
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        assert_eq!(
+            BUILTIN_CONFIG,
+            std::fs::read_to_string(root.join("planner.toml")).unwrap()
+        );
+        let mut shipped: Vec<String> = std::fs::read_dir(root.join("grasps"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.ends_with(".grasps"))
+            .collect();
+        shipped.sort();
+        let built_in: Vec<&str> = BUILTIN_GRASPS.files().iter().map(|(n, _)| *n).collect();
+        assert_eq!(built_in, shipped);
+        for (name, bytes) in BUILTIN_GRASPS.files() {
+            assert_eq!(
+                *bytes,
+                std::fs::read(root.join("grasps").join(name)).unwrap()
+            );
+        }
+        if std::env::var_os(CONFIG_ENV).is_none() {
+            let p = default_path();
+            assert!(!p.starts_with(root), "{}", p.display());
+            assert_eq!(std::fs::read_to_string(&p).unwrap(), BUILTIN_CONFIG);
+            let c = Config::load(None).unwrap();
+            assert_eq!(c.robots, Config::read(&p).unwrap().robots);
+        }
+        if std::env::var_os(GRASPS_DIR_ENV).is_none() {
+            let dir = grasps_dir_or(None).unwrap();
+            assert!(!dir.starts_with(root), "{}", dir.display());
+            // The models' hashes in the shipped sets match the built-in models.
+            let set = load_grasp_set(&dir, "hrp2", "right", "object2").unwrap();
+            assert!(!set.grasps.is_empty());
+            let e = load_grasp_set(&dir, "hrp2", "right", "table").unwrap_err();
+            assert!(e.to_string().contains(GRASPS_DIR_ENV), "{e}");
+        }
+        if std::env::var_os(GRASP_CACHE_ENV).is_none() {
+            let c = grasp_cache_dir_or(None).unwrap();
+            assert_eq!(c, assets::cache_dir().unwrap().join("grasp-sets"));
+        }
+        let given = Path::new("/given");
+        assert_eq!(grasps_dir_or(Some(given)).unwrap(), given);
+        assert_eq!(grasp_cache_dir_or(Some(given)).unwrap(), given);
+        let e = Config::load(Some(&given.join("planner.toml"))).unwrap_err();
+        assert!(e.to_string().contains(CONFIG_ENV), "{e}");
     }
 
     #[test]

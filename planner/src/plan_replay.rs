@@ -1,10 +1,10 @@
 //! Replaying a plan as the executor and the sim bridge run it, and checking it with the
-//! `robots` crate's collision queries rather than the planner's own [`crate::world`]: a second
+//! `robots` crate's collision queries rather than the planner's own [`crate::collision_world`]: a second
 //! look at what the planner promised.
 //!
 //! The robot moves through every trajectory point and every configuration between them (at a
 //! set joint resolution); objects follow the hands that hold them as the sim bridge moves them
-//! ([`crate::object_follow`]). Checked at every configuration:
+//! ([`scene::object_follow`]). Checked at every configuration:
 //! - each step starts where the last ended, times increase, positions and velocities stay
 //!   within the model's limits;
 //! - the robot hits neither itself nor a fixed body (table, obstacle, container);
@@ -19,11 +19,11 @@ use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
 use robots::{Environment, Pose, Robot};
 
-use crate::object_follow::FollowedObject;
+use scene::object_follow::FollowedObject;
 use crate::rrt;
-use crate::scene::{BodyKind, Scene};
-use crate::task_plan::{PlanStep, Trajectory};
+use scene::scene::{BodyKind, Scene};
 use crate::{Error, Result};
+use plan::{Action, JointLimits, Joints, StartCheck, Step, Tolerances, Trajectory};
 
 /// What a replay found.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,7 +54,7 @@ struct Object {
 pub fn replay_plan(
     robot: &Robot,
     scene: &Scene,
-    steps: &[PlanStep],
+    steps: &[Step],
     start: &[f64],
     resolution: f64,
 ) -> Result<ReplayReport> {
@@ -90,7 +90,7 @@ pub fn replay_plan(
             })
     };
     for s in steps {
-        if let PlanStep::Attach { hand, object } | PlanStep::Detach { hand, object } = s {
+        if let Action::Attach { hand, object } | Action::Detach { hand, object } = &s.action {
             let links = robot.hand(hand)?.links.clone();
             let i = object_index(&objects, object)?;
             objects[i].touch_links.extend(links);
@@ -102,9 +102,9 @@ pub fn replay_plan(
     let mut may_rest: Vec<(usize, usize)> = Vec::new();
     let mut holding = vec![0usize; objects.len()];
     for (k, s) in steps.iter().enumerate() {
-        let is_trajectory = |j: &usize| matches!(steps[*j], PlanStep::Trajectory { .. });
-        match s {
-            PlanStep::Attach { object, .. } => {
+        let is_trajectory = |j: &usize| matches!(steps[*j].action, Action::Move(_));
+        match &s.action {
+            Action::Attach { object, .. } => {
                 let i = object_index(&objects, object)?;
                 holding[i] += 1;
                 if holding[i] == 1 {
@@ -113,7 +113,7 @@ pub fn replay_plan(
                     }
                 }
             }
-            PlanStep::Detach { object, .. } => {
+            Action::Detach { object, .. } => {
                 let i = object_index(&objects, object)?;
                 holding[i] = holding[i].saturating_sub(1);
                 if holding[i] == 0 {
@@ -124,7 +124,7 @@ pub fn replay_plan(
             _ => {}
         }
     }
-    let limits = robot.model.dof_limits();
+    let joints = RobotJoints::new(robot);
     let mut q = start.to_vec();
     let mut report = ReplayReport {
         configurations: 0,
@@ -133,11 +133,11 @@ pub fn replay_plan(
         problems: Vec::new(),
     };
     for (k, step) in steps.iter().enumerate() {
-        let (what, trajectory) = match step {
-            PlanStep::Trajectory { label, trajectory } => (label.clone(), trajectory),
-            PlanStep::CloseHand { hand, trajectory } => (format!("closing {hand}"), trajectory),
-            PlanStep::OpenHand { hand, trajectory } => (format!("opening {hand}"), trajectory),
-            PlanStep::Attach { hand, object } => {
+        let (what, trajectory) = match &step.action {
+            Action::Move(trajectory) => (step.label.clone(), trajectory),
+            Action::CloseHand { hand, trajectory } => (format!("closing {hand}"), trajectory),
+            Action::OpenHand { hand, trajectory } => (format!("opening {hand}"), trajectory),
+            Action::Attach { hand, object } => {
                 let i = object_index(&objects, object)?;
                 let palm = robot.palm_pose(hand, &q)?;
                 if !objects[i].follow.attach(hand, &palm) {
@@ -147,12 +147,12 @@ pub fn replay_plan(
                 }
                 continue;
             }
-            PlanStep::Detach { hand, object } => {
+            Action::Detach { hand, object } => {
                 let i = object_index(&objects, object)?;
                 robot.hand(hand)?;
                 if !objects[i]
                     .follow
-                    .detach(hand, |h| Ok(robot.palm_pose(h, &q)?))?
+                    .detach(hand, |h| robot.palm_pose(h, &q))?
                 {
                     report.problems.push(format!(
                         "step {k}: {hand} lets go of {object}, which it does not hold"
@@ -163,7 +163,18 @@ pub fn replay_plan(
         };
         let label = format!("step {k} ({what})");
         let dofs = trajectory_dofs(robot, trajectory)?;
-        check_timing(trajectory, &dofs, &limits, &q, &label, &mut report.problems);
+        // The one trajectory check, with the replay's tolerances; the start is where the
+        // replay has the robot, whatever the earlier steps did.
+        let checked = plan::check_trajectory(trajectory, &joints, &Tolerances::REPLAY)
+            .map_err(|p| p.to_string())
+            .and_then(|_| {
+                StartCheck::new(&q, Tolerances::REPLAY.start)
+                    .follow(&step.reference(k), trajectory, &dofs)
+                    .map_err(|p| p.to_string())
+            });
+        if let Err(p) = checked {
+            report.problems.push(format!("{label}: {p}"));
+        }
         let dense = rrt::densify(&trajectory.positions, resolution)?;
         let resting: Vec<usize> = may_rest
             .iter()
@@ -203,52 +214,37 @@ fn trajectory_dofs(robot: &Robot, t: &Trajectory) -> Result<Vec<usize>> {
         .collect()
 }
 
-/// Start, times, limits and velocities of one trajectory.
-fn check_timing(
-    t: &Trajectory,
-    dofs: &[usize],
-    limits: &[robots::Limits],
-    q: &[f64],
-    label: &str,
-    problems: &mut Vec<String>,
-) {
-    if t.times.len() != t.positions.len() || t.positions.iter().any(|p| p.len() != dofs.len()) {
-        problems.push(format!(
-            "{label}: times and positions do not match the joints"
-        ));
-        return;
-    }
-    if t.times.first().is_some_and(|&t0| t0 != 0.0) || t.times.windows(2).any(|w| w[1] <= w[0]) {
-        problems.push(format!("{label}: times do not start at 0 and increase"));
-    }
-    if let Some(first) = t.positions.first() {
-        if let Some((j, _)) = dofs
-            .iter()
-            .zip(first)
-            .find(|(&d, &v)| (q[d] - v).abs() > 1e-6)
-        {
-            problems.push(format!(
-                "{label}: does not start where the robot is (joint {j})"
-            ));
+/// The robot's joints as the trajectory check finds them.
+struct RobotJoints<'r> {
+    robot: &'r Robot,
+    limits: Vec<robots::Limits>,
+}
+
+impl<'r> RobotJoints<'r> {
+    fn new(robot: &'r Robot) -> Self {
+        RobotJoints {
+            robot,
+            limits: robot.model.dof_limits(),
         }
     }
-    for (i, p) in t.positions.iter().enumerate() {
-        for (j, (&d, &v)) in dofs.iter().zip(p).enumerate() {
-            if !limits[d].contains(v, 1e-9) {
-                problems.push(format!("{label}: joint {d} at {v} is outside its limits"));
-                return;
-            }
-            if i > 0 {
-                let speed = (v - t.positions[i - 1][j]).abs() / (t.times[i] - t.times[i - 1]);
-                if speed > limits[d].velocity * (1.0 + 1e-9) {
-                    problems.push(format!(
-                        "{label}: joint {d} moves at {speed:.3} rad/s, over its limit {}",
-                        limits[d].velocity
-                    ));
-                    return;
-                }
-            }
-        }
+}
+
+impl Joints for RobotJoints<'_> {
+    fn robot(&self) -> &str {
+        self.robot.name()
+    }
+
+    fn joint(&self, name: &str) -> Option<(usize, JointLimits)> {
+        let d = self.robot.model.dof_id(name).ok()?;
+        let l = self.limits.get(d)?;
+        Some((
+            d,
+            JointLimits {
+                lower: l.lower,
+                upper: l.upper,
+                velocity: l.velocity,
+            },
+        ))
     }
 }
 
@@ -263,7 +259,7 @@ fn check_configuration(
 ) -> Result<Option<String>> {
     let poses = robot.model.fk(q)?;
     for o in objects.iter_mut() {
-        o.follow.follow(|hand| {
+        o.follow.follow(|hand| -> Result<robots::Pose> {
             let h = robot.hand(hand)?;
             Ok(poses[h.palm_link] * h.palm_frame)
         })?;
@@ -321,7 +317,7 @@ mod tests {
         .unwrap()
     }
 
-    fn a_plan(robot: &Robot, scene: &Scene, start: &[f64]) -> Vec<PlanStep> {
+    fn a_plan(robot: &Robot, scene: &Scene, start: &[f64]) -> Vec<Step> {
         let cfg = Config::read(&default_path()).unwrap();
         let set = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
         let task = PickTask {
@@ -358,7 +354,7 @@ mod tests {
         let start = robot.named_pose("home").unwrap();
         let steps = a_plan(&robot, &scene, &start);
         // An obstacle where the plan carries the object: a large box over the place pose.
-        scene.bodies.push(crate::scene::SceneBody::new(
+        scene.bodies.push(scene::scene::SceneBody::new(
             "in_the_way",
             BodyKind::Obstacle,
             "obstacle_box_large",
@@ -374,7 +370,7 @@ mod tests {
         );
         // A trajectory point pushed past a joint limit.
         let mut bad = steps.clone();
-        if let PlanStep::Trajectory { trajectory, .. } = &mut bad[1] {
+        if let Action::Move(trajectory) = &mut bad[1].action {
             let last = trajectory.positions.len() - 1;
             trajectory.positions[last][0] = 100.0;
         }

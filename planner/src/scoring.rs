@@ -15,7 +15,7 @@ use nalgebra::{Point3, Vector3};
 use robots::Pose;
 
 use crate::distance_map::DistanceMap;
-use crate::grasp_set::GraspSet;
+use grasp::grasp_set::GraspSet;
 use crate::{Error, Result};
 
 /// The coefficients of G and the neighbourhood of G_e.

@@ -20,65 +20,14 @@ use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use robots::{IkMode, IkOptions, Pose, Robot};
 
 use crate::distance_map::{self, DistanceMap, DistanceMapParams};
-use crate::grasp_set::{Grasp, GraspSet};
+use grasp::grasp_set::{Grasp, GraspSet};
 use crate::rrt::{self, JointBounds, RrtParams};
-use crate::scene::{BodyKind, PlanningScene, Scene};
+use scene::scene::{BodyKind, PlanningScene, Scene};
 use crate::scoring::{score_grasps, GraspScore, ScoringParams};
 use crate::validation::{GraspProblem, ValidGrasp, ValidationParams};
-use crate::world::{HeldObject, World};
+use crate::collision_world::{HeldObject, CollisionWorld};
 use crate::{Error, Result};
-
-/// A joint-space trajectory: positions at increasing times (seconds from the step's start),
-/// linearly interpolated (the content of `grasp.joint_trajectory_t`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory {
-    /// The joints moved.
-    pub joint_names: Vec<String>,
-    /// Strictly increasing, the first 0.
-    pub times: Vec<f64>,
-    /// `positions[i][j]`: joint j at `times[i]`.
-    pub positions: Vec<Vec<f64>>,
-}
-
-/// One step of a plan (the content of `grasp.plan_step_t`).
-#[derive(Debug, Clone, PartialEq)]
-pub enum PlanStep {
-    /// Move joints along a trajectory; the label says what for ("approach", "carry", …).
-    Trajectory {
-        /// What the motion is for.
-        label: String,
-        /// The motion.
-        trajectory: Trajectory,
-    },
-    /// Close a hand: its finger joints move along the trajectory onto the object.
-    CloseHand {
-        /// The hand.
-        hand: String,
-        /// The finger motion.
-        trajectory: Trajectory,
-    },
-    /// Open a hand: its finger joints move along the trajectory.
-    OpenHand {
-        /// The hand.
-        hand: String,
-        /// The finger motion.
-        trajectory: Trajectory,
-    },
-    /// The object is now held by the hand and moves with it.
-    Attach {
-        /// The hand.
-        hand: String,
-        /// The object.
-        object: String,
-    },
-    /// The object is let go.
-    Detach {
-        /// The hand.
-        hand: String,
-        /// The object.
-        object: String,
-    },
-}
+use plan::{Action, Step, Trajectory};
 
 /// Where a picked object goes.
 #[derive(Debug, Clone, PartialEq)]
@@ -223,7 +172,7 @@ pub struct ChosenGrasp {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskPlan {
     /// The steps, in order.
-    pub steps: Vec<PlanStep>,
+    pub steps: Vec<Step>,
     /// The grasp used (pick tasks).
     pub grasp: Option<ChosenGrasp>,
     /// The robot's configuration at the end.
@@ -274,7 +223,7 @@ fn moved(pose: &Pose, by: Vector3<f64>) -> Pose {
 
 /// RRT-Connect between two full configurations, moving only `dofs`.
 fn connect(
-    world: &World,
+    world: &CollisionWorld,
     dofs: &[usize],
     from: &[f64],
     to: &[f64],
@@ -326,7 +275,7 @@ fn connect(
 
 /// A straight joint-space motion, checked at the RRT's edge resolution.
 fn straight(
-    world: &World,
+    world: &CollisionWorld,
     dofs: &[usize],
     from: &[f64],
     to: &[f64],
@@ -382,7 +331,7 @@ fn timed(robot: &Robot, motion: &Motion, params: &MotionParams) -> Result<Trajec
 /// IK for a palm pose near `near` (robot frame), checked against `world`.
 fn palm_ik(
     problem: &GraspProblem,
-    world: &World,
+    world: &CollisionWorld,
     palm: &Pose,
     near: &[f64],
     ik: &IkOptions,
@@ -481,7 +430,7 @@ pub fn plan_pick(robot: &Robot, task: &PickTask, params: &PlannerParams) -> Resu
 }
 
 /// A plan's steps, its final configuration and the seconds its approach took to plan.
-type Planned = (Vec<PlanStep>, Vec<f64>, f64);
+type Planned = (Vec<Step>, Vec<f64>, f64);
 
 /// Ranks the grasps of `problem`, validates them in rank order and plans each valid one with
 /// `plan` until one succeeds; after `max_grasps` valid grasps that could not be planned, or
@@ -618,7 +567,7 @@ fn drop_palms(
 struct Steps<'r> {
     robot: &'r Robot,
     params: &'r MotionParams,
-    list: Vec<PlanStep>,
+    list: Vec<Step>,
 }
 
 impl<'r> Steps<'r> {
@@ -631,45 +580,48 @@ impl<'r> Steps<'r> {
     }
 
     /// Times `motion` and adds the step `step` makes of its trajectory.
-    fn timed(&mut self, motion: &Motion, step: impl FnOnce(Trajectory) -> PlanStep) -> Result<()> {
+    fn timed(&mut self, motion: &Motion, step: impl FnOnce(Trajectory) -> Step) -> Result<()> {
         let trajectory = timed(self.robot, motion, self.params)?;
         self.list.push(step(trajectory));
         Ok(())
     }
 
     fn motion(&mut self, label: &str, motion: &Motion) -> Result<()> {
-        self.timed(motion, |trajectory| PlanStep::Trajectory {
-            label: label.into(),
-            trajectory,
+        self.timed(motion, |trajectory| {
+            Step::new(label, Action::Move(trajectory))
         })
     }
 
     fn open(&mut self, hand: &str, motion: &Motion) -> Result<()> {
-        self.timed(motion, |trajectory| PlanStep::OpenHand {
-            hand: hand.into(),
-            trajectory,
+        self.timed(motion, |trajectory| {
+            Step::of_kind(Action::OpenHand {
+                hand: hand.into(),
+                trajectory,
+            })
         })
     }
 
     fn close(&mut self, hand: &str, motion: &Motion) -> Result<()> {
-        self.timed(motion, |trajectory| PlanStep::CloseHand {
-            hand: hand.into(),
-            trajectory,
+        self.timed(motion, |trajectory| {
+            Step::of_kind(Action::CloseHand {
+                hand: hand.into(),
+                trajectory,
+            })
         })
     }
 
     fn attach(&mut self, hand: &str, object: &str) {
-        self.list.push(PlanStep::Attach {
+        self.list.push(Step::of_kind(Action::Attach {
             hand: hand.into(),
             object: object.into(),
-        });
+        }));
     }
 
     fn detach(&mut self, hand: &str, object: &str) {
-        self.list.push(PlanStep::Detach {
+        self.list.push(Step::of_kind(Action::Detach {
             hand: hand.into(),
             object: object.into(),
-        });
+        }));
     }
 }
 
@@ -683,14 +635,14 @@ struct Grip<'p, 'a> {
 
 impl<'a> Grip<'_, 'a> {
     /// The world with the object in this hand, touching nothing.
-    fn holding_world(&self) -> World<'a> {
+    fn holding_world(&self) -> CollisionWorld<'a> {
         self.holding_world_touching(Vec::new(), Vec::new())
     }
 
     /// The world with the object in this hand, resting on (touching) the obstacle bodies
     /// `may_touch` and touched by the other hand's `touch_links`.
-    fn holding_world_touching(&self, may_touch: Vec<usize>, touch_links: Vec<usize>) -> World<'a> {
-        let mut w = World::new(self.problem.robot, &self.problem.scene.obstacles);
+    fn holding_world_touching(&self, may_touch: Vec<usize>, touch_links: Vec<usize>) -> CollisionWorld<'a> {
+        let mut w = CollisionWorld::new(self.problem.robot, &self.problem.scene.obstacles);
         w.held = Some(HeldObject {
             hand: self.problem.hand.clone(),
             shape: self.problem.scene.target.shape.clone(),
@@ -800,8 +752,8 @@ fn pick_up(
 /// leaves).
 fn retreat(
     problem: &GraspProblem,
-    clear: &World,
-    touching: &World,
+    clear: &CollisionWorld,
+    touching: &CollisionWorld,
     q_from: &[f64],
     palms: &[Pose],
     params: &PlannerParams,
@@ -924,7 +876,7 @@ fn deliver(
     };
     let q_opened = problem.with_hand(&q_at_release, &grasp.preshape_joints);
     // Opening and retreating: the released object (placed) may touch only the hand's links.
-    let mut after = World::new(robot, &scene.obstacles);
+    let mut after = CollisionWorld::new(robot, &scene.obstacles);
     if let Some(place) = object_after {
         after.target = Some((scene.target.shape.clone(), place));
         after.target_touch_links = grip.hand_links();
@@ -1422,13 +1374,13 @@ pub fn plan_go_to(
         goal[d] = named[d];
     }
     let planning = all_obstacles(scene)?;
-    let world = World::new(robot, &planning);
+    let world = CollisionWorld::new(robot, &planning);
     let (motion, _) = connect(&world, &dofs, start, &goal, &params.motion.rrt)?;
     Ok(TaskPlan {
-        steps: vec![PlanStep::Trajectory {
-            label: format!("go to {pose_name}"),
-            trajectory: timed(robot, &motion, &params.motion)?,
-        }],
+        steps: vec![Step::new(
+            format!("go to {pose_name}"),
+            Action::Move(timed(robot, &motion, &params.motion)?),
+        )],
         grasp: None,
         final_q: goal,
         times: StageTimes {

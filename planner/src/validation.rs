@@ -12,10 +12,10 @@
 
 use robots::{IkMode, IkOptions, Pose, Robot};
 
-use crate::grasp_set::{Grasp, GraspSet};
-use crate::precompute::hand_dofs;
-use crate::scene::PlanningScene;
-use crate::world::World;
+use grasp::grasp_set::{Grasp, GraspSet};
+use grasp::precompute::hand_dofs;
+use scene::scene::PlanningScene;
+use crate::collision_world::CollisionWorld;
 use crate::{Error, Result};
 
 /// Finger configurations checked between the preshape and the closed hand.
@@ -171,8 +171,8 @@ impl<'a> GraspProblem<'a> {
 
     /// The world the arm moves in before grasping: obstacles, and the target, which only the
     /// hand may touch.
-    pub fn world(&self) -> World<'_> {
-        let mut w = World::new(self.robot, &self.scene.obstacles);
+    pub fn world(&self) -> CollisionWorld<'_> {
+        let mut w = CollisionWorld::new(self.robot, &self.scene.obstacles);
         w.target = Some((self.scene.target.shape.clone(), self.scene.target_pose));
         w.target_touch_links = self
             .robot

@@ -4,12 +4,13 @@
 use planner::benchmark::{run_scene, BenchmarkSpec};
 use planner::config::{default_path, grasps_dir, load_grasp_set, Config};
 use planner::rrt;
-use planner::scene::{BodyKind, PlanningScene, Scene, SceneBody};
+use scene::scene::{BodyKind, PlanningScene, Scene, SceneBody};
 use planner::task_plan::{
-    plan_hand_over, plan_pick, plan_reach, Destination, HandOverTask, HandUse, PickTask, PlanStep,
+    plan_hand_over, plan_pick, plan_reach, Destination, HandOverTask, HandUse, PickTask,
 };
 use planner::validation::{first_valid, GraspProblem};
 use planner::Error;
+use plan::{Action, Step};
 use robots::Pose;
 
 fn scene_file(name: &str) -> Scene {
@@ -77,18 +78,18 @@ fn a_pick_and_place_plan_is_complete_and_collision_free() {
 /// never hits an obstacle of `world` or itself. Returns the final configuration.
 fn replay(
     robot: &robots::Robot,
-    steps: &[PlanStep],
+    steps: &[Step],
     start: &[f64],
     world: &robots::Environment,
 ) -> Vec<f64> {
     let mut q = start.to_vec();
     let limits = robot.model.dof_limits();
     for s in steps {
-        let t = match s {
-            PlanStep::Trajectory { trajectory, .. }
-            | PlanStep::CloseHand { trajectory, .. }
-            | PlanStep::OpenHand { trajectory, .. } => trajectory,
-            PlanStep::Attach { .. } | PlanStep::Detach { .. } => continue,
+        let t = match &s.action {
+            Action::Move(trajectory)
+            | Action::CloseHand { trajectory, .. }
+            | Action::OpenHand { trajectory, .. } => trajectory,
+            Action::Attach { .. } | Action::Detach { .. } => continue,
         };
         assert!(t.times[0] == 0.0 && t.times.windows(2).all(|w| w[1] > w[0]));
         let dofs: Vec<usize> = t
@@ -120,15 +121,15 @@ fn replay(
     q
 }
 
-fn step_names(steps: &[PlanStep]) -> Vec<String> {
+fn step_names(steps: &[Step]) -> Vec<String> {
     steps
         .iter()
-        .map(|s| match s {
-            PlanStep::Trajectory { label, .. } => label.clone(),
-            PlanStep::CloseHand { hand, .. } => format!("close {hand}"),
-            PlanStep::OpenHand { hand, .. } => format!("open {hand}"),
-            PlanStep::Attach { hand, .. } => format!("attach {hand}"),
-            PlanStep::Detach { hand, .. } => format!("detach {hand}"),
+        .map(|s| match &s.action {
+            Action::Move(_) => s.label.clone(),
+            Action::CloseHand { hand, .. } => format!("close {hand}"),
+            Action::OpenHand { hand, .. } => format!("open {hand}"),
+            Action::Attach { hand, .. } => format!("attach {hand}"),
+            Action::Detach { hand, .. } => format!("detach {hand}"),
         })
         .collect()
 }
@@ -195,10 +196,10 @@ fn a_hand_over_plan_passes_the_object_between_the_hands_and_places_it_upside_dow
     let mut q = start.clone();
     let mut holders: Vec<(String, Pose)> = Vec::new();
     for s in &plan.steps {
-        match s {
-            PlanStep::Trajectory { trajectory, .. }
-            | PlanStep::CloseHand { trajectory, .. }
-            | PlanStep::OpenHand { trajectory, .. } => {
+        match &s.action {
+            Action::Move(trajectory)
+            | Action::CloseHand { trajectory, .. }
+            | Action::OpenHand { trajectory, .. } => {
                 for p in &trajectory.positions {
                     for (n, v) in trajectory.joint_names.iter().zip(p) {
                         q[robot.model.dof_id(n).unwrap()] = *v;
@@ -216,11 +217,11 @@ fn a_hand_over_plan_passes_the_object_between_the_hands_and_places_it_upside_dow
                     }
                 }
             }
-            PlanStep::Attach { hand, .. } => {
+            Action::Attach { hand, .. } => {
                 let in_palm = robot.palm_pose(hand, &q).unwrap().inverse() * object;
                 holders.push((hand.clone(), in_palm));
             }
-            PlanStep::Detach { hand, .. } => {
+            Action::Detach { hand, .. } => {
                 holders.retain(|(h, _)| h != hand);
                 if let Some((h, in_palm)) = holders.first_mut() {
                     *in_palm = robot.palm_pose(h, &q).unwrap().inverse() * object;
@@ -420,7 +421,7 @@ fn the_same_seed_gives_the_same_ranking_and_benchmark_numbers() {
     let start = robot.named_pose("home").unwrap();
     let mut measured = 0;
     for seed in 300..306 {
-        let scene = planner::scene_generator::random_scene(&b.scenes, "object2", seed).unwrap();
+        let scene = scene::scene_generator::random_scene(&b.scenes, "object2", seed).unwrap();
         let a = run_scene(&robot, &set, &spec, &cfg.params, &scene, seed, &start).unwrap();
         let again = run_scene(&robot, &set, &spec, &cfg.params, &scene, seed, &start).unwrap();
         let planning = PlanningScene::new(&scene, "object2").unwrap();
@@ -450,86 +451,4 @@ fn the_same_seed_gives_the_same_ranking_and_benchmark_numbers() {
         }
     }
     assert!(measured > 0, "no scene of seeds 300..306 had a valid grasp");
-}
-
-#[test]
-fn the_plan_command_prints_a_plan_message() {
-    let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args([
-            "plan", "--robot", "hrp2", "--hand", "right", "--object", "object2",
-        ])
-        .args([
-            "--task",
-            "pick-and-place",
-            "--place",
-            "0.38,0,0.7",
-            "--scene",
-        ])
-        .arg(scenes.join("pick_and_place.toml"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let plan: lcmtypes::grasp::Plan = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(plan.num_steps as usize, plan.steps.len());
-    assert_eq!(plan.steps[4].step, lcmtypes::grasp::PlanStep::STEP_ATTACH);
-    // An unknown object is a clear error, not a panic.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args([
-            "rank", "--robot", "hrp2", "--hand", "right", "--object", "object9", "--scene",
-        ])
-        .arg(scenes.join("pick_and_place.toml"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown object 'object9'"));
-    // check-plans: a log whose plan has no scene before it fails, naming the plan; a log
-    // line that is not JSON is an error with its line number.
-    let dir = tempfile::tempdir().unwrap();
-    let log = dir.path().join("log.jsonl");
-    let entry = serde_json::json!({"channel": "PLAN", "msg": plan});
-    std::fs::write(&log, format!("{entry}\n")).unwrap();
-    let check = |log: &std::path::Path| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_planner"))
-            .arg("check-plans")
-            .arg(log)
-            .output()
-            .unwrap()
-    };
-    let out = check(&log);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("plan 1: no scene or robot state"));
-    std::fs::write(&log, "{not json\n").unwrap();
-    let out = check(&log);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("log.jsonl:1:"));
-}
-
-#[test]
-fn output_into_a_reader_that_quits_early_ends_quietly() {
-    use std::io::Read;
-    use std::process::{Command, Stdio};
-    // `planner grasps show SET --json | head -c 16`: the reader closes the pipe after 16 bytes of
-    // the set's 0.8 MB; the planner must end by SIGPIPE like other Unix tools, without a panic.
-    let set = grasps_dir().join("hrp2_right_object1.grasps");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args(["grasps", "show", "--json"])
-        .arg(&set)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut first = [0u8; 16];
-    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
-    // The read end was dropped with the statement above: the pipe is closed while the planner
-    // still has most of the set to print.
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    use std::os::unix::process::ExitStatusExt;
-    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "{:?}", out.status);
 }

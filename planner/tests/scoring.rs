@@ -3,7 +3,7 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::shape::{Cuboid, SharedShape};
 use planner::distance_map::{compute, DistanceMapParams};
-use planner::grasp_set::{Grasp, GraspSet, GraspSetHeader, SamplingParams};
+use grasp::grasp_set::{Grasp, GraspSet, GraspSetHeader, SamplingParams};
 use planner::scoring::{score_grasps, ScoringParams};
 use robots::{Environment, Model, ObjectModel, Pose};
 
@@ -178,7 +178,7 @@ fn each_term_orders_grasps_as_the_paper_says() {
 
 #[test]
 fn with_contacts_a_finger_closing_next_to_a_wall_lowers_g_e() {
-    use planner::grasp_set::GraspContact;
+    use grasp::grasp_set::GraspContact;
     use planner::scoring::ClearanceAt;
     let object = cube();
     // The wall 3 cm beyond the cube's +x face; two pinches from above (+z), the same target,

@@ -12,11 +12,18 @@ use robots::{
     RobotError,
 };
 
+/// Where the models come from, for `--help`.
+const MODELS_HELP: &str =
+    "Models: the directory named by $ROBOTS_MODELS_DIR if it is set, else the \
+built-in models (built into this binary), unpacked on first use into \
+$XDG_CACHE_HOME/grasp-stack/models-HASH (else $HOME/.cache/grasp-stack/models-HASH).";
+
 #[derive(Parser)]
 #[command(
     name = "robots",
     version,
-    about = "Robot and object models: kinematics, IK, collision, rendering"
+    about = "Robot and object models: kinematics, IK, collision, rendering",
+    after_help = MODELS_HELP
 )]
 struct Cli {
     #[command(subcommand)]
@@ -25,9 +32,17 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// List the robots and objects in the models directory.
+    /// List the robots and objects in the models directory, with their URDF files.
+    ///
+    /// The models directory is $ROBOTS_MODELS_DIR if it is set, else the built-in models,
+    /// unpacked on first use into $XDG_CACHE_HOME/grasp-stack/models-HASH (else
+    /// $HOME/.cache/grasp-stack/models-HASH).
     List,
     /// Joints, limits, chains and hands of a robot (or the links of an object), as JSON.
+    ///
+    /// "urdf" is the model's file: in $ROBOTS_MODELS_DIR if it is set, else in the built-in
+    /// models, unpacked on first use into $XDG_CACHE_HOME/grasp-stack/models-HASH (else
+    /// $HOME/.cache/grasp-stack/models-HASH).
     Info {
         /// Model name.
         name: String,
@@ -113,7 +128,9 @@ enum Cmd {
         /// Pairs closer than this (m) in any sample are checked, not "never".
         #[arg(long, default_value_t = 0.05)]
         margin: f64,
-        /// Write the list to the file named in the robot config (otherwise print it).
+        /// Write the list to the file named in the robot config (otherwise print it). Point
+        /// $ROBOTS_MODELS_DIR at a models directory of your own first: the built-in models'
+        /// unpacked copy is restored to the built-in files on the next run.
         #[arg(long)]
         write: bool,
     },

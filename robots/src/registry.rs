@@ -1,4 +1,8 @@
 //! Locating the model files: the models directory, listing and loading by name.
+//!
+//! The models come from `$ROBOTS_MODELS_DIR` when it is set, else from the models built into
+//! the binary ([`BUILTIN_MODELS`], this crate's `models/` directory at build time), unpacked on
+//! first use into the user's cache directory, so that the binaries run without the source tree.
 
 use std::path::PathBuf;
 
@@ -29,23 +33,81 @@ pub struct ModelEntry {
     pub config: Option<PathBuf>,
 }
 
-/// The models directory: `$ROBOTS_MODELS_DIR` if set, else this crate's `models/` directory
-/// (compile-time path).
-pub fn models_dir() -> PathBuf {
-    match std::env::var_os("ROBOTS_MODELS_DIR") {
-        Some(p) if !p.is_empty() => PathBuf::from(p),
-        _ => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models"),
+/// The environment variable naming a models directory to use instead of the built-in models.
+pub const MODELS_DIR_ENV: &str = "ROBOTS_MODELS_DIR";
+
+/// The models shipped with the stack (this crate's `models/` directory, `*.py` left out),
+/// built into the binary by `build.rs`.
+pub static BUILTIN_MODELS: assets::Bundle =
+    assets::Bundle::new("models", include!(concat!(env!("OUT_DIR"), "/models.rs")));
+
+/// The built-in models unpacked once per process (checked again if the directory goes).
+static UNPACKED: std::sync::Mutex<Option<PathBuf>> = std::sync::Mutex::new(None);
+
+/// The built-in models as files: [`BUILTIN_MODELS`] unpacked into the user's cache directory
+/// (`$XDG_CACHE_HOME/grasp-stack/models-HASH`, else `$HOME/.cache/grasp-stack/models-HASH`;
+/// see [`assets::Bundle::materialise`]). The error says how to use other models instead.
+pub fn builtin_models_dir() -> Result<PathBuf> {
+    let mut cached = UNPACKED.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(dir) = cached.as_ref().filter(|d| d.is_dir()) {
+        return Ok(dir.clone());
+    }
+    let hint = format!(
+        "needed to unpack the built-in models; set {MODELS_DIR_ENV} to a models directory \
+         instead, or XDG_CACHE_HOME or HOME to a writable directory"
+    );
+    let dir = BUILTIN_MODELS.materialise().map_err(|e| match e {
+        assets::Error::Io { path, source } => RobotError::Io {
+            path,
+            source: std::io::Error::new(source.kind(), format!("{source} ({hint})")),
+        },
+        e => RobotError::Io {
+            path: PathBuf::from(format!("$XDG_CACHE_HOME/{}", assets::CACHE_SUBDIR)),
+            source: std::io::Error::other(format!("{e} ({hint})")),
+        },
+    })?;
+    *cached = Some(dir.clone());
+    Ok(dir)
+}
+
+/// The models directory given by `$ROBOTS_MODELS_DIR`, if that is set and not empty.
+pub fn models_dir_from_env() -> Option<PathBuf> {
+    std::env::var_os(MODELS_DIR_ENV)
+        .filter(|p| !p.is_empty())
+        .map(PathBuf::from)
+}
+
+/// The models directory: `$ROBOTS_MODELS_DIR` if set (and not empty), else the built-in models
+/// unpacked into the user's cache directory ([`builtin_models_dir`]).
+pub fn models_dir() -> Result<PathBuf> {
+    match models_dir_from_env() {
+        Some(dir) => Ok(dir),
+        None => builtin_models_dir(),
     }
 }
 
-/// All robots (`DIR/NAME/NAME.toml`) and objects (`DIR/objects/*.urdf`), sorted by kind then
-/// name.
+/// All robots (`DIR/NAME/NAME.toml`) and objects (`DIR/objects/*.urdf`) of [`models_dir`],
+/// sorted by kind then name.
 pub fn list_models() -> Result<Vec<ModelEntry>> {
-    let dir = models_dir();
-    let rd = std::fs::read_dir(&dir).map_err(|source| RobotError::Io {
-        path: dir.clone(),
-        source,
-    })?;
+    let (dir, origin) = match models_dir_from_env() {
+        Some(dir) => (
+            dir,
+            format!("the models directory, set by {MODELS_DIR_ENV}"),
+        ),
+        None => (
+            builtin_models_dir()?,
+            format!("the built-in models; set {MODELS_DIR_ENV} to use others"),
+        ),
+    };
+    let io = |path: &std::path::Path| {
+        let origin = origin.clone();
+        let path = path.to_path_buf();
+        move |source: std::io::Error| RobotError::Io {
+            path,
+            source: std::io::Error::new(source.kind(), format!("{source} ({origin})")),
+        }
+    };
+    let rd = std::fs::read_dir(&dir).map_err(io(&dir))?;
     let mut out = Vec::new();
     let mut subdirs: Vec<PathBuf> = rd
         .filter_map(|e| e.ok())
@@ -60,10 +122,7 @@ pub fn list_models() -> Result<Vec<ModelEntry>> {
             .unwrap_or("")
             .to_string();
         if name == "objects" {
-            let rd = std::fs::read_dir(&sub).map_err(|source| RobotError::Io {
-                path: sub.clone(),
-                source,
-            })?;
+            let rd = std::fs::read_dir(&sub).map_err(io(&sub))?;
             let mut files: Vec<PathBuf> = rd
                 .filter_map(|e| e.ok())
                 .map(|e| e.path())

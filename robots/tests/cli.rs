@@ -282,3 +282,125 @@ fn render_writes_a_png() {
     assert!(std::fs::metadata(&scene).unwrap().len() > 100);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+fn robots_env(
+    args: &[&str],
+    env: &[(&str, &std::path::Path)],
+    remove: &[&str],
+) -> (bool, String, String) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_robots"));
+    cmd.args(args);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    for k in remove {
+        cmd.env_remove(k);
+    }
+    let out = cmd.output().unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn the_built_in_models_are_unpacked_into_the_cache_directory() {
+    let cache = tempfile::tempdir().unwrap();
+    let (ok, out, err) = robots_env(
+        &["list"],
+        &[("XDG_CACHE_HOME", cache.path())],
+        &["ROBOTS_MODELS_DIR"],
+    );
+    assert!(ok, "{err}");
+    let hrp2 = out
+        .lines()
+        .find(|l| l.split_whitespace().next() == Some("hrp2"))
+        .unwrap();
+    let urdf = std::path::PathBuf::from(hrp2.split_whitespace().nth(2).unwrap());
+    let dir = cache
+        .path()
+        .join("grasp-stack")
+        .join(robots::registry::BUILTIN_MODELS.dir_name());
+    assert_eq!(urdf, dir.join("hrp2/hrp2.urdf"));
+    assert!(urdf.is_file());
+    // HOME when XDG_CACHE_HOME is not set.
+    let (ok, out, err) = robots_env(
+        &["info", "object1"],
+        &[("HOME", cache.path())],
+        &["ROBOTS_MODELS_DIR", "XDG_CACHE_HOME"],
+    );
+    assert!(ok, "{err}");
+    let urdf = json(&out)["urdf"].as_str().unwrap().to_string();
+    assert!(
+        urdf.starts_with(
+            cache
+                .path()
+                .join(".cache/grasp-stack/models-")
+                .to_str()
+                .unwrap()
+        ),
+        "{urdf}"
+    );
+}
+
+#[test]
+fn robots_models_dir_selects_other_models() {
+    let d = tempfile::tempdir().unwrap();
+    let models = d.path().join("models");
+    std::fs::create_dir_all(models.join("objects")).unwrap();
+    std::fs::copy(
+        common_model("objects/object1.urdf"),
+        models.join("objects/mine.urdf"),
+    )
+    .unwrap();
+    let (ok, out, err) = robots_env(&["list"], &[("ROBOTS_MODELS_DIR", &models)], &[]);
+    assert!(ok, "{err}");
+    assert_eq!(out.lines().count(), 1, "{out}");
+    assert!(out.starts_with("mine "), "{out}");
+    // A directory that is not there: the error names the variable.
+    let (ok, _, err) = robots_env(
+        &["list"],
+        &[("ROBOTS_MODELS_DIR", &d.path().join("nope"))],
+        &[],
+    );
+    assert!(!ok);
+    assert!(
+        err.contains("ROBOTS_MODELS_DIR") && err.contains("nope"),
+        "{err}"
+    );
+}
+
+#[test]
+fn without_a_cache_directory_the_error_says_what_to_set() {
+    let (ok, _, err) = robots_env(
+        &["list"],
+        &[],
+        &["ROBOTS_MODELS_DIR", "XDG_CACHE_HOME", "HOME"],
+    );
+    assert!(!ok);
+    for word in [
+        "ROBOTS_MODELS_DIR",
+        "XDG_CACHE_HOME",
+        "HOME",
+        "built-in models",
+    ] {
+        assert!(err.contains(word), "{word}: {err}");
+    }
+}
+
+#[test]
+fn help_names_the_environment_variable() {
+    for args in [&["--help"][..], &["list", "--help"], &["info", "--help"]] {
+        let (ok, out, _) = robots(args);
+        assert!(ok);
+        assert!(out.contains("ROBOTS_MODELS_DIR"), "{args:?}: {out}");
+        assert!(out.contains("grasp-stack"), "{args:?}: {out}");
+    }
+}
+
+fn common_model(rel: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("models")
+        .join(rel)
+}

@@ -150,11 +150,59 @@ fn bad_configs_are_errors() {
 }
 
 #[test]
-fn models_dir_follows_the_environment_variable() {
+fn the_default_models_are_the_built_in_ones_unpacked_into_the_cache() {
     // Only checks the default (the variable is not set by the test runner).
-    if std::env::var_os("ROBOTS_MODELS_DIR").is_none() {
-        assert_eq!(robots::models_dir(), common::model_path(""));
-        assert!(robots::models_dir().join("hrp2/hrp2.urdf").is_file());
+    if robots::registry::models_dir_from_env().is_none() {
+        let dir = robots::models_dir().unwrap();
+        assert_eq!(dir, robots::registry::builtin_models_dir().unwrap());
+        assert!(
+            !dir.starts_with(common::model_path("")),
+            "{}",
+            dir.display()
+        );
+        assert_eq!(
+            dir,
+            assets::cache_dir()
+                .unwrap()
+                .join(robots::registry::BUILTIN_MODELS.dir_name())
+        );
+        assert!(dir.join("hrp2/hrp2.urdf").is_file());
+    }
+}
+
+#[test]
+fn the_built_in_models_are_the_shipped_files() {
+    // Every shipped model file (not the generator) is built in, byte for byte, so that the
+    // model hashes of the shipped grasp sets still match.
+    let root = common::model_path("");
+    let mut on_disk = Vec::new();
+    let mut stack = vec![root.clone()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x != "py") {
+                on_disk.push(p);
+            }
+        }
+    }
+    let files = robots::registry::BUILTIN_MODELS.files();
+    assert_eq!(files.len(), on_disk.len());
+    for p in &on_disk {
+        let name = p.strip_prefix(&root).unwrap().to_str().unwrap();
+        assert_eq!(
+            robots::registry::BUILTIN_MODELS.get(name),
+            Some(std::fs::read(p).unwrap().as_slice()),
+            "{name}"
+        );
+    }
+    assert!(robots::registry::BUILTIN_MODELS
+        .get("generate_models.py")
+        .is_none());
+    let dir = robots::registry::builtin_models_dir().unwrap();
+    for (name, bytes) in files {
+        assert_eq!(std::fs::read(dir.join(name)).unwrap(), *bytes, "{name}");
     }
 }
 
@@ -174,7 +222,7 @@ fn urdf_files_match_their_generator() {
         String::from_utf8_lossy(&out.stderr)
     );
     for e in list_models().unwrap() {
-        let rel = e.urdf.strip_prefix(robots::models_dir()).unwrap();
+        let rel = e.urdf.strip_prefix(robots::models_dir().unwrap()).unwrap();
         let generated = std::fs::read_to_string(dir.join(rel)).unwrap();
         let shipped = std::fs::read_to_string(&e.urdf).unwrap();
         assert!(

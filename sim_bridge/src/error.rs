@@ -8,7 +8,7 @@ use std::path::PathBuf;
 pub enum Error {
     /// The scenario file does not parse or check (from the planner's scene reader).
     #[error("scenario: {0}")]
-    Scene(#[from] planner::Error),
+    Scene(#[from] scene::Error),
 
     /// A model of the scenario does not load, or a kinematics query failed.
     #[error(transparent)]

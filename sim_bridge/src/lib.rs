@@ -1,7 +1,7 @@
 //! The sim bridge: it stands in for the motion-capture system and the world around the robot.
 //!
 //! - [`mocap`]: the simulated world of a scenario (a scene file in the planner's TOML format,
-//!   [`planner::scene::Scene`]): robot states move the robot; a body a hand takes keeps its
+//!   [`scene::Scene`]): robot states move the robot; a body a hand takes keeps its
 //!   pose relative to the palm (palm⁻¹ × body at that moment) and follows it; a released body
 //!   falls straight down under gravity onto the first resting body below it (table top, the
 //!   trash can's floor) or the floor at z = 0. Frames carry seeded Gaussian noise on the

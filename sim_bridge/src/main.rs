@@ -18,7 +18,7 @@
 mod messages;
 
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand};
 use crossbeam_channel::RecvTimeoutError;
@@ -143,13 +143,6 @@ fn main() {
     }
 }
 
-/// Microseconds since the epoch, now.
-fn now_utime() -> i64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map(|d| i64::try_from(d.as_micros()).unwrap_or(i64::MAX))
-        .unwrap_or(0)
-}
 
 fn url_text(lcm: &lcm::Lcm) -> &str {
     if lcm.url().is_empty() {
@@ -307,7 +300,7 @@ fn play(args: &PlayArgs) -> Result<()> {
         log_events(&world.step(dt)?);
         match mocap.capture(&world, k) {
             Some(frame) => {
-                let msg = messages::scene_message(&frame, now_utime());
+                let msg = messages::scene_message(&frame, lcm::utime_now());
                 match lcm.publish(channels::MOCAP_SCENE, &msg) {
                     Ok(()) => stats.published += 1,
                     Err(e) => {
@@ -449,7 +442,7 @@ fn replay(args: &ReplayArgs) -> Result<()> {
         let result = match &e.payload {
             Payload::Scene(m) => {
                 let mut m = m.clone();
-                m.utime = now_utime();
+                m.utime = lcm::utime_now();
                 m.seq = looped_seq(m.seq, s.pass, first_seq, last_seq);
                 lcm.publish(&e.channel, &m)
             }

@@ -2,7 +2,7 @@
 //! knows no messages).
 
 use lcmtypes::grasp::{Body, MocapScene, Pose as PoseMsg, RobotState};
-use planner::scene::BodyKind;
+use scene::BodyKind;
 use robots::Pose;
 use sim_bridge::mocap::{Frame, RobotStateInput};
 

@@ -13,7 +13,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 use parry3d_f64::shape::SharedShape;
-use planner::scene::{BodyKind, Scene};
+use scene::{BodyKind, Scene};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robots::{ObjectModel, Pose, Robot};

@@ -1,18 +1,18 @@
 //! Tests of the grasp-set file: round trip, every kind of bad file, and the cache directory.
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use planner::grasp_set::{
+use grasp::grasp_set::{
     hash_bytes, Grasp, GraspCache, GraspCacheKey, GraspContact, GraspSet, GraspSetHeader,
     SamplingParams, FORMAT_VERSION, PREAMBLE_LEN,
 };
-use planner::{Error, ModelKind};
+use grasp::{Error, HashedModel};
 use std::cell::Cell;
 
 fn header() -> GraspSetHeader {
     GraspSetHeader {
         hand_hash: hash_bytes(b"barrett hand urdf"),
         object_hash: hash_bytes(b"mug mesh"),
-        tool_version: planner::grasp_set::tool_version(),
+        tool_version: grasp::grasp_set::tool_version(),
         hand_name: "barrett".into(),
         object_name: "mug".into(),
         sampling: SamplingParams {
@@ -230,9 +230,9 @@ fn hash_mismatch_names_the_model() {
             found,
             ..
         }) => {
-            assert_eq!(model, ModelKind::Object);
-            assert_eq!(expected, planner::grasp_set::hex(&other));
-            assert_eq!(found, planner::grasp_set::hex(&header().object_hash));
+            assert_eq!(model, HashedModel::Object);
+            assert_eq!(expected, grasp::grasp_set::hex(&other));
+            assert_eq!(found, grasp::grasp_set::hex(&header().object_hash));
         }
         other => panic!("{other:?}"),
     }
@@ -240,7 +240,7 @@ fn hash_mismatch_names_the_model() {
     assert!(matches!(
         err,
         Error::HashMismatch {
-            model: ModelKind::Hand,
+            model: HashedModel::Hand,
             ..
         }
     ));
@@ -377,16 +377,16 @@ fn model_hashes_of_files() {
     let path = dir.path().join("model.urdf");
     std::fs::write(&path, b"<robot/>").unwrap();
     assert_eq!(
-        planner::grasp_set::hash_file(&path).unwrap(),
+        grasp::grasp_set::hash_file(&path).unwrap(),
         hash_bytes(b"<robot/>")
     );
     // SHA-256 of the empty string, a known value.
     assert_eq!(
-        planner::grasp_set::hex(&hash_bytes(b"")),
+        grasp::grasp_set::hex(&hash_bytes(b"")),
         "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
     );
     assert!(matches!(
-        planner::grasp_set::hash_file(&dir.path().join("missing")),
+        grasp::grasp_set::hash_file(&dir.path().join("missing")),
         Err(Error::FileMissing { .. })
     ));
 }

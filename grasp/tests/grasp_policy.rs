@@ -2,9 +2,9 @@
 
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::shape::{Cuboid, SharedShape};
-use planner::grasp_policy::{run, GraspParams, PolicyParams};
-use planner::precompute::{model_hashes, precompute, CandidatePolicy, PrecomputeParams};
-use planner::GraspSet;
+use grasp::grasp_policy::{run, GraspParams, PolicyParams};
+use grasp::precompute::{model_hashes, precompute, CandidatePolicy, PrecomputeParams};
+use grasp::GraspSet;
 
 fn opposing(normals: &[Vector3<f64>]) -> bool {
     normals
@@ -128,7 +128,7 @@ fn the_surface_policy_finds_more_force_closure_than_the_centre_policy() {
             preshapes: ["spread_0", "spread_45", "spread_90", "spread_180"]
                 .map(String::from)
                 .to_vec(),
-            policy_params: planner::grasp_policy::PolicyParams {
+            policy_params: grasp::grasp_policy::PolicyParams {
                 support_plane: false,
                 ..Default::default()
             },
@@ -156,17 +156,17 @@ fn the_cache_computes_once_and_then_loads() {
         ..Default::default()
     };
     let dir = tempfile::tempdir().unwrap();
-    let cache = planner::GraspCache::new(dir.path());
+    let cache = grasp::GraspCache::new(dir.path());
     let calls = std::sync::atomic::AtomicUsize::new(0);
     let count = |_: usize, _: usize| {
         calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     };
     let a =
-        planner::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
+        grasp::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
     let computed = calls.load(std::sync::atomic::Ordering::Relaxed);
     assert!(computed > 0);
     let b =
-        planner::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
+        grasp::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
     assert_eq!(a, b);
     assert_eq!(
         calls.load(std::sync::atomic::Ordering::Relaxed),
@@ -176,7 +176,7 @@ fn the_cache_computes_once_and_then_loads() {
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     // Other settings: another file.
     let other = PrecomputeParams { rolls: 3, ..params };
-    planner::precompute::cached(&cache, &robot, "barrett", &object, &other, &|_, _| {}).unwrap();
+    grasp::precompute::cached(&cache, &robot, "barrett", &object, &other, &|_, _| {}).unwrap();
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
 }
 

@@ -8,12 +8,12 @@ use nalgebra::Point3;
 use robots::render::{cube_tris, render_scene_with, segment_tris, Tri, View};
 use robots::ObjectModel;
 
-use crate::distance_map::DistanceMap;
-use crate::grasp_set::GraspSet;
-use crate::object_follow::FollowedObject;
-use crate::scene::{BodyKind, PlanningScene};
-use crate::scoring::GraspScore;
-use crate::task_plan::PlanStep;
+use planner::distance_map::DistanceMap;
+use grasp::grasp_set::GraspSet;
+use scene::object_follow::FollowedObject;
+use scene::scene::{BodyKind, PlanningScene};
+use planner::scoring::GraspScore;
+use plan::{Action, Step};
 use crate::{Error, Result};
 
 /// A blue–green–yellow colour ramp (close to viridis) for `t` in [0, 1].
@@ -214,7 +214,7 @@ fn apply(
     robot: &robots::Robot,
     base: &robots::Pose,
     k: usize,
-    trajectory: &crate::task_plan::Trajectory,
+    trajectory: &plan::Trajectory,
     q: &mut Vec<f64>,
     follow: &mut FollowedObject,
 ) -> Result<bool> {
@@ -259,7 +259,7 @@ pub fn plan_key_frames(
     start: &[f64],
     object: &str,
     object_pose: &robots::Pose,
-    steps: &[PlanStep],
+    steps: &[Step],
 ) -> Result<Vec<PlanFrame>> {
     robot.model.check_config(start)?;
     let mut q = start.to_vec();
@@ -273,17 +273,17 @@ pub fn plan_key_frames(
     let mut moved_since_key = false;
     let mut last_motion = String::new();
     for (k, step) in steps.iter().enumerate() {
-        match step {
-            PlanStep::Trajectory { label, trajectory } => {
+        match &step.action {
+            Action::Move(trajectory) => {
                 if apply(robot, base, k, trajectory, &mut q, &mut follow)? {
                     moved_since_key = true;
-                    last_motion = label.clone();
+                    last_motion = step.label.clone();
                 }
             }
-            PlanStep::CloseHand { hand, trajectory } | PlanStep::OpenHand { hand, trajectory } => {
+            Action::CloseHand { hand, trajectory } | Action::OpenHand { hand, trajectory } => {
                 if apply(robot, base, k, trajectory, &mut q, &mut follow)? {
                     moved_since_key = true;
-                    let verb = if matches!(step, PlanStep::CloseHand { .. }) {
+                    let verb = if matches!(step.action, Action::CloseHand { .. }) {
                         "close"
                     } else {
                         "open"
@@ -291,13 +291,13 @@ pub fn plan_key_frames(
                     last_motion = format!("{verb} {hand}");
                 }
             }
-            PlanStep::Attach { hand, object: o } | PlanStep::Detach { hand, object: o } => {
+            Action::Attach { hand, object: o } | Action::Detach { hand, object: o } => {
                 if o != object {
                     return Err(Error::InvalidInput(format!(
                         "plan step {k} moves '{o}', not '{object}' (see --object)"
                     )));
                 }
-                let verb = if matches!(step, PlanStep::Attach { .. }) {
+                let verb = if matches!(step.action, Action::Attach { .. }) {
                     follow.attach(hand, &world_palm(robot, base, hand, &q)?);
                     "attach"
                 } else {
@@ -361,10 +361,10 @@ impl Default for PlanPicture {
 /// 1.45 m up), the same in every tile. Returns the frames drawn.
 pub fn render_plan(
     robot: &robots::Robot,
-    scene: &crate::scene::Scene,
+    scene: &scene::scene::Scene,
     object: &str,
     start: &[f64],
-    steps: &[PlanStep],
+    steps: &[Step],
     picture: &PlanPicture,
     out: &Path,
 ) -> Result<Vec<PlanFrame>> {
@@ -550,35 +550,35 @@ fn draw_labels(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::task_plan::Trajectory;
+    use plan::Trajectory;
     use nalgebra::{Translation3, UnitQuaternion};
 
-    fn motion(label: &str, joints: &[(&str, f64)]) -> PlanStep {
-        PlanStep::Trajectory {
-            label: label.into(),
-            trajectory: Trajectory {
+    fn motion(label: &str, joints: &[(&str, f64)]) -> Step {
+        Step::new(
+            label,
+            Action::Move(Trajectory {
                 joint_names: joints.iter().map(|(n, _)| n.to_string()).collect(),
                 times: vec![0.0, 1.0],
                 positions: vec![
                     vec![0.0; joints.len()],
                     joints.iter().map(|j| j.1).collect(),
                 ],
-            },
-        }
+            }),
+        )
     }
 
-    fn attach(hand: &str) -> PlanStep {
-        PlanStep::Attach {
+    fn attach(hand: &str) -> Step {
+        Step::of_kind(Action::Attach {
             hand: hand.into(),
             object: "mug".into(),
-        }
+        })
     }
 
-    fn detach(hand: &str) -> PlanStep {
-        PlanStep::Detach {
+    fn detach(hand: &str) -> Step {
+        Step::of_kind(Action::Detach {
             hand: hand.into(),
             object: "mug".into(),
-        }
+        })
     }
 
     fn setup() -> (robots::Robot, robots::Pose, Vec<f64>, robots::Pose) {
@@ -667,15 +667,15 @@ mod tests {
     fn bad_plans_are_errors() {
         let (robot, base, start, object) = setup();
         let run =
-            |steps: &[PlanStep]| plan_key_frames(&robot, &base, &start, "mug", &object, steps);
+            |steps: &[Step]| plan_key_frames(&robot, &base, &start, "mug", &object, steps);
         assert!(run(&[motion("x", &[("no_such_joint", 0.1)])]).is_err());
         assert!(run(&[motion("x", &[("r_elbow", f64::NAN)])]).is_err());
         assert!(run(&[detach("right")]).is_err());
         assert!(run(&[attach("third")]).is_err());
-        let other = PlanStep::Attach {
+        let other = Step::of_kind(Action::Attach {
             hand: "right".into(),
             object: "cup".into(),
-        };
+        });
         assert!(run(&[other]).is_err());
     }
 }

@@ -8,7 +8,7 @@
 //!
 //! Each box spans the first to the third quartile, the line inside it is the
 //! median, the whiskers reach the minimum and the maximum, and a white circle
-//! marks the mean. Quartiles come from [`box_stats`].
+//! marks the mean. Quartiles come from [`planner::benchmark::box_stats`].
 //!
 //! [`box_plot`] writes a PNG or an SVG file, chosen by the file extension.
 //! Text is rendered with a bundled copy of DejaVu Sans (registered with
@@ -23,6 +23,8 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use planner::benchmark::{box_stats, BoxStats};
 
 use crate::{Error, Result};
 
@@ -66,61 +68,6 @@ pub struct BoxGroup {
     pub naive: Vec<f64>,
     /// Grasps tested until the first valid one with the scored order.
     pub scored: Vec<f64>,
-}
-
-/// Five-number summary plus mean of a sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BoxStats {
-    /// Smallest value.
-    pub min: f64,
-    /// First quartile (25th percentile).
-    pub q1: f64,
-    /// Median (50th percentile).
-    pub median: f64,
-    /// Third quartile (75th percentile).
-    pub q3: f64,
-    /// Largest value.
-    pub max: f64,
-    /// Arithmetic mean.
-    pub mean: f64,
-    /// Number of values.
-    pub n: usize,
-}
-
-/// Computes the box plot statistics of `values`.
-///
-/// Quartiles use linear interpolation between order statistics, like
-/// numpy's default `percentile(..., method="linear")`: with the values
-/// sorted as `x[0] <= ... <= x[n-1]`, the `p`-quantile is at position
-/// `h = p * (n - 1)` and equals `x[floor(h)] + (h - floor(h)) *
-/// (x[floor(h) + 1] - x[floor(h)])`. For `[1, 2, 3, 4]` this gives
-/// q1 = 1.75, median = 2.5 and q3 = 3.25.
-///
-/// Returns `None` for an empty slice, and also if any value is NaN (which
-/// has no place in an ordering); [`box_plot`] reports NaN as an error
-/// before it gets here.
-pub fn box_stats(values: &[f64]) -> Option<BoxStats> {
-    if values.is_empty() || values.iter().any(|v| v.is_nan()) {
-        return None;
-    }
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let n = sorted.len();
-    let quantile = |p: f64| {
-        let h = p * (n - 1) as f64;
-        let lo = h.floor() as usize;
-        let hi = (lo + 1).min(n - 1);
-        sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
-    };
-    Some(BoxStats {
-        min: sorted[0],
-        q1: quantile(0.25),
-        median: quantile(0.5),
-        q3: quantile(0.75),
-        max: sorted[n - 1],
-        mean: sorted.iter().sum::<f64>() / n as f64,
-        n,
-    })
 }
 
 /// Output format, chosen from the file extension.

@@ -16,7 +16,7 @@
 //! never allocates from a length it has not checked against the bytes that remain, and never
 //! panics: every malformed input is an [`Error`].
 
-use crate::error::{io_error, Error, ModelKind, Result};
+use crate::error::{io_error, Error, HashedModel, Result};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use sha2::{Digest, Sha256};
 use std::io::Write;
@@ -371,9 +371,9 @@ impl GraspSet {
         let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
         let set = parse(&bytes, path)?;
         let checks = [
-            (ModelKind::Hand, expected_hand_hash, set.header.hand_hash),
+            (HashedModel::Hand, expected_hand_hash, set.header.hand_hash),
             (
-                ModelKind::Object,
+                HashedModel::Object,
                 expected_object_hash,
                 set.header.object_hash,
             ),

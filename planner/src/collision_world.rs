@@ -25,7 +25,7 @@ pub struct HeldObject {
 
 /// The robot among obstacles, with an optional free target object and an optional held one.
 #[derive(Clone)]
-pub struct World<'a> {
+pub struct CollisionWorld<'a> {
     /// The robot.
     pub robot: &'a Robot,
     /// Every body but the robot, the target and the held object; robot frame.
@@ -41,10 +41,10 @@ pub struct World<'a> {
     pub skip_links: Vec<usize>,
 }
 
-impl<'a> World<'a> {
+impl<'a> CollisionWorld<'a> {
     /// A world of obstacles only.
     pub fn new(robot: &'a Robot, obstacles: &'a Environment) -> Self {
-        World {
+        CollisionWorld {
             robot,
             obstacles,
             target: None,

@@ -2,11 +2,11 @@
 //! agreement with two independent computations (an LP test and scipy's Qhull).
 
 use nalgebra::{Point3, Vector3, Vector6};
-use planner::force_closure::{
+use grasp::force_closure::{
     contact_wrenches, epsilon_of_wrenches, force_closure_quality, lp_force_closure,
     max_distance_from, Contact, ForceClosureParams, Wrench,
 };
-use planner::Error;
+use grasp::Error;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

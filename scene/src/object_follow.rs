@@ -5,7 +5,6 @@
 
 use robots::Pose;
 
-use crate::Result;
 
 /// An object's pose and the hands that hold it, first holder first.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,7 +51,11 @@ impl FollowedObject {
 
     /// `hand` lets go; if it was the one the object followed, the next holder takes over with
     /// its palm at `palm_of(next)`. False (and nothing changes) when `hand` did not hold it.
-    pub fn detach(&mut self, hand: &str, palm_of: impl Fn(&str) -> Result<Pose>) -> Result<bool> {
+    pub fn detach<E>(
+        &mut self,
+        hand: &str,
+        palm_of: impl Fn(&str) -> Result<Pose, E>,
+    ) -> Result<bool, E> {
         let Some(i) = self.holders.iter().position(|h| h == hand) else {
             return Ok(false);
         };
@@ -67,7 +70,7 @@ impl FollowedObject {
     }
 
     /// The robot moved: the object follows its first holder, whose palm is at `palm_of(hand)`.
-    pub fn follow(&mut self, palm_of: impl Fn(&str) -> Result<Pose>) -> Result<()> {
+    pub fn follow<E>(&mut self, palm_of: impl Fn(&str) -> Result<Pose, E>) -> Result<(), E> {
         if let (Some(hand), Some(in_palm)) = (self.holders.first(), self.in_palm) {
             self.pose = palm_of(hand)? * in_palm;
         }
@@ -94,7 +97,7 @@ mod tests {
             "a second attach changes nothing"
         );
         // The right palm moves up 10 cm: the object with it.
-        let up = |h: &str| -> Result<Pose> {
+        let up = |h: &str| -> Result<Pose, String> {
             Ok(match h {
                 "right" => Pose::translation(0.4, 0.0, 0.9),
                 _ => Pose::translation(0.4, 0.05, 0.8),
@@ -107,7 +110,7 @@ mod tests {
         assert_eq!(o.holders(), ["right", "left"]);
         // The right lets go: the left carries it from where it is.
         assert!(o.detach("right", up).unwrap());
-        let away = |_: &str| -> Result<Pose> { Ok(Pose::translation(0.4, 0.15, 0.8)) };
+        let away = |_: &str| -> Result<Pose, String> { Ok(Pose::translation(0.4, 0.15, 0.8)) };
         o.follow(away).unwrap();
         assert!(close(&o.pose, &Pose::translation(0.4, 0.10, 0.8)));
         // The left lets go: it stays; a hand that does not hold it cannot let go.

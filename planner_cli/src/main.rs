@@ -14,17 +14,20 @@
 //! planner benchmark --scenes 50 --seed 1 --out docs/benchmark
 //! ```
 
+mod error;
 mod messages;
 mod serve;
+
+pub use error::{Error, Result};
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use clap::{Parser, Subcommand, ValueEnum};
-use planner::grasp_policy::PolicyParams;
-use planner::grasp_set::{hex, GraspSet};
-use planner::precompute::{precompute, CandidatePolicy, PrecomputeParams, PrecomputeReport};
+use grasp::grasp_policy::PolicyParams;
+use grasp::grasp_set::{hex, GraspSet};
+use grasp::precompute::{precompute, CandidatePolicy, PrecomputeParams, PrecomputeReport};
 use serde_json::json;
 
 #[derive(Parser, Debug)]
@@ -371,7 +374,7 @@ fn main() {
     }
 }
 
-fn params_of(s: &SamplingArgs, robot: &str, policy: Policy) -> planner::Result<PrecomputeParams> {
+fn params_of(s: &SamplingArgs, robot: &str, policy: Policy) -> crate::Result<PrecomputeParams> {
     let configured = Config::read(&s.config)?.precompute_params(robot);
     Ok(PrecomputeParams {
         spacing: s.spacing.unwrap_or(configured.spacing),
@@ -392,14 +395,14 @@ fn params_of(s: &SamplingArgs, robot: &str, policy: Policy) -> planner::Result<P
 
 fn with_threads<T: Send>(
     threads: Option<usize>,
-    f: impl FnOnce() -> planner::Result<T> + Send,
-) -> planner::Result<T> {
+    f: impl FnOnce() -> crate::Result<T> + Send,
+) -> crate::Result<T> {
     match threads {
         None => f(),
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build()
-            .map_err(|e| planner::Error::InvalidInput(format!("cannot start {n} threads: {e}")))?
+            .map_err(|e| crate::Error::InvalidInput(format!("cannot start {n} threads: {e}")))?
             .install(f),
     }
 }
@@ -426,14 +429,14 @@ fn compute(
     object: &str,
     params: &PrecomputeParams,
     threads: Option<usize>,
-) -> planner::Result<(GraspSet, PrecomputeReport)> {
+) -> crate::Result<(GraspSet, PrecomputeReport)> {
     let r = robots::load_robot(robot)?;
     let o = robots::load_object(object)?;
     let bar = progress_bar(format!("{robot}/{hand} on {object}"));
-    with_threads(threads, || precompute(&r, hand, &o, params, &bar))
+    with_threads(threads, || Ok(precompute(&r, hand, &o, params, &bar)?))
 }
 
-fn run(cli: Cli) -> planner::Result<()> {
+fn run(cli: Cli) -> crate::Result<()> {
     match cli.command {
         Command::Scene {
             robot,
@@ -444,7 +447,7 @@ fn run(cli: Cli) -> planner::Result<()> {
         } => {
             let cfg = Config::read(&setup.config)?;
             let b = benchmark_section(&cfg, &robot)?;
-            let scene = planner::scene_generator::random_scene(&b.scenes, &object, seed)?;
+            let scene = scene::scene_generator::random_scene(&b.scenes, &object, seed)?;
             match out {
                 Some(p) => scene.write(&p)?,
                 None => print!("{}", scene.to_toml()),
@@ -466,7 +469,7 @@ fn run(cli: Cli) -> planner::Result<()> {
             setup,
         } => {
             if !(scene_max_age.is_finite() && scene_max_age > 0.0) {
-                return Err(planner::Error::InvalidInput(
+                return Err(crate::Error::InvalidInput(
                     "--scene-max-age must be positive".into(),
                 ));
             }
@@ -527,13 +530,13 @@ fn run(cli: Cli) -> planner::Result<()> {
             let start = start.unwrap_or_else(|| cfg.start_pose(&robot).to_string());
             let q = r.named_pose(&start)?;
             let steps = plan_steps_of(&plan)?;
-            let picture = planner::render::PlanPicture {
+            let picture = figures::render::PlanPicture {
                 tile_width: width,
                 tile_height: height,
                 ..Default::default()
             };
             let frames =
-                planner::render::render_plan(&r, &scene, &object, &q, &steps, &picture, &out)?;
+                figures::render::render_plan(&r, &scene, &object, &q, &steps, &picture, &out)?;
             eprintln!("wrote {} ({} frames)", out.display(), frames.len());
             Ok(())
         }
@@ -593,7 +596,7 @@ fn run(cli: Cli) -> planner::Result<()> {
                     azimuth_deg: 35.0,
                     elevation_deg: 35.0,
                 };
-                planner::render::render_grasp_set(&object, &samples, &set, &view, &out)?;
+                figures::render::render_grasp_set(&object, &samples, &set, &view, &out)?;
                 println!("{}: {} grasps drawn", out.display(), set.grasps.len());
                 Ok(())
             }
@@ -640,14 +643,14 @@ fn run(cli: Cli) -> planner::Result<()> {
                     &path,
                     serde_json::to_string_pretty(&doc).unwrap_or_default(),
                 )
-                .map_err(|e| planner::Error::InvalidInput(format!("{}: {e}", path.display())))?;
+                .map_err(|e| crate::Error::InvalidInput(format!("{}: {e}", path.display())))?;
             }
             Ok(())
         }
     }
 }
 
-fn show(file: &std::path::Path, as_json: bool, limit: Option<usize>) -> planner::Result<()> {
+fn show(file: &std::path::Path, as_json: bool, limit: Option<usize>) -> crate::Result<()> {
     let set = GraspSet::read_from(file, None, None)?;
     let h = &set.header;
     let mut order: Vec<usize> = (0..set.grasps.len()).collect();
@@ -720,13 +723,13 @@ fn show(file: &std::path::Path, as_json: bool, limit: Option<usize>) -> planner:
 }
 
 use planner::config::{load_grasp_set, BenchmarkSection, Config};
-use planner::scene::{PlanningScene, Scene};
+use scene::scene::{PlanningScene, Scene};
 use planner::task_plan::{Destination, HandOverTask, HandUse, PickTask};
 use std::f64::consts::PI;
 
-fn benchmark_section<'a>(cfg: &'a Config, robot: &str) -> planner::Result<&'a BenchmarkSection> {
+fn benchmark_section<'a>(cfg: &'a Config, robot: &str) -> crate::Result<&'a BenchmarkSection> {
     cfg.benchmark.get(robot).ok_or_else(|| {
-        planner::Error::InvalidInput(format!(
+        crate::Error::InvalidInput(format!(
             "the configuration has no [benchmark.{robot}] (it has: {})",
             cfg.benchmark.keys().cloned().collect::<Vec<_>>().join(", ")
         ))
@@ -738,7 +741,7 @@ struct Loaded {
     cfg: Config,
     robot: robots::Robot,
     scene: Scene,
-    set: planner::GraspSet,
+    set: grasp::GraspSet,
     chain: Option<String>,
     start: Vec<f64>,
 }
@@ -749,19 +752,19 @@ impl Loaded {
         &'a self,
         hand: &str,
         scene: &'a PlanningScene,
-    ) -> planner::Result<planner::validation::GraspProblem<'a>> {
-        planner::validation::GraspProblem::new(
+    ) -> crate::Result<planner::validation::GraspProblem<'a>> {
+        Ok(planner::validation::GraspProblem::new(
             &self.robot,
             hand,
             self.chain.as_deref(),
             &self.set,
             scene,
             &self.start,
-        )
+        )?)
     }
 }
 
-fn load(p: &ProblemArgs) -> planner::Result<Loaded> {
+fn load(p: &ProblemArgs) -> crate::Result<Loaded> {
     let cfg = Config::read(&p.setup.config)?;
     let robot = robots::load_robot(&p.robot)?;
     let scene = Scene::read(&p.scene)?;
@@ -787,20 +790,20 @@ fn load(p: &ProblemArgs) -> planner::Result<Loaded> {
 }
 
 /// Maps an I/O error on `path` to the library's error.
-fn io_error_on(path: &Path) -> impl FnOnce(std::io::Error) -> planner::Error + '_ {
-    move |source| planner::Error::Io {
+fn io_error_on(path: &Path) -> impl FnOnce(std::io::Error) -> crate::Error + '_ {
+    move |source| crate::Error::Io {
         path: path.to_path_buf(),
         source,
     }
 }
 
-fn write_json(path: &Path, value: &impl serde::Serialize) -> planner::Result<()> {
+fn write_json(path: &Path, value: &impl serde::Serialize) -> crate::Result<()> {
     let text = serde_json::to_string_pretty(value)
-        .map_err(|e| planner::Error::InvalidInput(format!("{}: {e}", path.display())))?;
+        .map_err(|e| crate::Error::InvalidInput(format!("{}: {e}", path.display())))?;
     std::fs::write(path, text + "\n").map_err(io_error_on(path))
 }
 
-fn rank_command(p: &ProblemArgs, as_json: bool, limit: Option<usize>) -> planner::Result<()> {
+fn rank_command(p: &ProblemArgs, as_json: bool, limit: Option<usize>) -> crate::Result<()> {
     let l = load(p)?;
     let t = std::time::Instant::now();
     let scene = PlanningScene::new(&l.scene, &p.object)?;
@@ -890,10 +893,10 @@ struct PlanTarget {
 
 impl PlanTarget {
     /// The `--place` pose (world frame), checked.
-    fn place_pose(&self, task: &str) -> planner::Result<robots::Pose> {
+    fn place_pose(&self, task: &str) -> crate::Result<robots::Pose> {
         let place = &self.place;
         if !(place.len() == 3 || place.len() == 4) {
-            return Err(planner::Error::InvalidInput(format!(
+            return Err(crate::Error::InvalidInput(format!(
                 "{task} needs --place x,y,z[,yaw_deg]"
             )));
         }
@@ -904,8 +907,8 @@ impl PlanTarget {
             rotation *= nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::x_axis(), PI);
         }
         let q = rotation.quaternion();
-        planner::scene::pose_from_parts(&[place[0], place[1], place[2]], &[q.w, q.i, q.j, q.k])
-            .map_err(planner::Error::InvalidInput)
+        scene::scene::pose_from_parts(&[place[0], place[1], place[2]], &[q.w, q.i, q.j, q.k])
+            .map_err(crate::Error::InvalidInput)
     }
 }
 
@@ -915,7 +918,7 @@ fn plan_command(
     target: &PlanTarget,
     pose: &str,
     verbose: bool,
-) -> planner::Result<()> {
+) -> crate::Result<()> {
     let l = load(p)?;
     let plan = match task {
         TaskKind::GoTo => {
@@ -934,7 +937,7 @@ fn plan_command(
             let destination = if task == TaskKind::PickAndDrop {
                 Destination::Drop {
                     container: target.container.clone().ok_or_else(|| {
-                        planner::Error::InvalidInput("pick-and-drop needs --container".into())
+                        crate::Error::InvalidInput("pick-and-drop needs --container".into())
                     })?,
                 }
             } else {
@@ -957,7 +960,7 @@ fn plan_command(
             let to_hand = target
                 .to_hand
                 .as_deref()
-                .ok_or_else(|| planner::Error::InvalidInput("hand-over needs --to-hand".into()))?;
+                .ok_or_else(|| crate::Error::InvalidInput("hand-over needs --to-hand".into()))?;
             let model = &l.scene.body(&p.object)?.model;
             let to_set = load_grasp_set(&p.setup.grasps, &p.robot, to_hand, model)?;
             let to_chain = target
@@ -1007,12 +1010,12 @@ fn plan_command(
 
 /// The steps of a plan file (a PLAN message as JSON).
 /// `planner check-plans`: see the subcommand's documentation.
-fn check_plans(log: &Path, robot_name: &str, resolution: f64) -> planner::Result<()> {
+fn check_plans(log: &Path, robot_name: &str, resolution: f64) -> crate::Result<()> {
     use lcmtypes::grasp::{MocapScene, Plan, RobotState};
     let robot = robots::load_robot(robot_name)?;
     let text = std::fs::read_to_string(log).map_err(io_error_on(log))?;
     let bad_line = |n: usize, what: String| {
-        planner::Error::InvalidInput(format!("{}:{}: {what}", log.display(), n + 1))
+        crate::Error::InvalidInput(format!("{}:{}: {what}", log.display(), n + 1))
     };
     let (mut scene, mut state): (Option<MocapScene>, Option<RobotState>) = (None, None);
     let (mut checked, mut failed) = (0, 0);
@@ -1066,35 +1069,35 @@ fn check_plans(log: &Path, robot_name: &str, resolution: f64) -> planner::Result
         }
     }
     if checked == 0 {
-        return Err(planner::Error::InvalidInput(format!(
+        return Err(crate::Error::InvalidInput(format!(
             "{}: no plan in the log",
             log.display()
         )));
     }
     if failed > 0 {
-        return Err(planner::Error::InvalidInput(format!(
+        return Err(crate::Error::InvalidInput(format!(
             "{failed} of {checked} plans failed the check"
         )));
     }
     Ok(())
 }
 
-fn plan_steps_of(path: &Path) -> planner::Result<Vec<planner::task_plan::PlanStep>> {
-    let bad = |what: String| planner::Error::InvalidInput(format!("{}: {what}", path.display()));
+fn plan_steps_of(path: &Path) -> crate::Result<Vec<plan::Step>> {
+    let bad = |what: String| crate::Error::InvalidInput(format!("{}: {what}", path.display()));
     let text = std::fs::read_to_string(path).map_err(io_error_on(path))?;
     let plan: lcmtypes::grasp::Plan =
         serde_json::from_str(&text).map_err(|e| bad(format!("not a plan: {e}")))?;
     messages::steps_of(&plan).map_err(bad)
 }
 
-fn render_scores(p: &ProblemArgs, out: &Path) -> planner::Result<()> {
+fn render_scores(p: &ProblemArgs, out: &Path) -> crate::Result<()> {
     let l = load(p)?;
     std::fs::create_dir_all(out).map_err(io_error_on(out))?;
     let scene = PlanningScene::new(&l.scene, &p.object)?;
     let problem = l.problem(&p.hand, &scene)?;
     let ranking = planner::task_plan::rank(&problem, &l.cfg.params)?;
     let written =
-        planner::render::render_scores(&scene, &ranking.map, &l.set, &ranking.scores, out)?;
+        figures::render::render_scores(&scene, &ranking.map, &l.set, &ranking.scores, out)?;
     for w in written {
         println!("{}", w.display());
     }
@@ -1109,7 +1112,7 @@ fn benchmark_command(
     naive_orders: usize,
     out: &Path,
     setup: &SetupArgs,
-) -> planner::Result<()> {
+) -> crate::Result<()> {
     let cfg = Config::read(&setup.config)?;
     let robot_names: Vec<String> = if robots_wanted.is_empty() {
         cfg.benchmark.keys().cloned().collect()
@@ -1124,7 +1127,7 @@ fn benchmark_command(
     for name in &robot_names {
         let b = benchmark_section(&cfg, name)?;
         let robot = robots::load_robot(name)?;
-        let mut groups = Vec::new();
+        let first = results.len();
         for object in objects {
             let set = load_grasp_set(&setup.grasps, name, &b.hand, object)?;
             let spec = planner::benchmark::BenchmarkSpec {
@@ -1144,26 +1147,13 @@ fn benchmark_command(
             done_before += scenes;
             bar(done_before, total);
             write_json(&out.join(format!("{name}_{object}.json")), &r)?;
-            groups.push(planner::plot::BoxGroup {
-                label: object.clone(),
-                naive: r.scenes.iter().map(|s| s.naive_mean).collect(),
-                scored: r.scenes.iter().map(|s| s.scored as f64).collect(),
-            });
             results.push(r);
         }
-        groups.retain(|g| !g.scored.is_empty());
-        if groups.is_empty() {
+        if figures::benchmark::fig9(out, name, &results[first..])?.is_none() {
             tracing::warn!("{name}: no scene with a valid grasp, no box plot");
-        } else {
-            planner::plot::box_plot(
-                &out.join(format!("fig9_{name}.png")),
-                &format!("{name}: grasps tested until the first valid one"),
-                "grasps tested (log scale)",
-                &groups,
-            )?;
         }
     }
-    let table = planner::benchmark::markdown_table(&results);
+    let table = figures::benchmark::markdown_table(&results);
     let summaries: Vec<_> = results
         .iter()
         .map(|r| {

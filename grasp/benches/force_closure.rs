@@ -5,11 +5,11 @@
 //! wrenches), the LP check for comparison, and writing/loading a 10 000-grasp file.
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use planner::force_closure::{
+use grasp::force_closure::{
     contact_wrenches, epsilon_of_wrenches, force_closure_quality, lp_force_closure,
     max_distance_from, Contact, ForceClosureParams,
 };
-use planner::grasp_set::{
+use grasp::grasp_set::{
     hash_bytes, tool_version, Grasp, GraspContact, GraspSet, GraspSetHeader, SamplingParams,
 };
 use rand::{Rng, SeedableRng};

@@ -12,7 +12,8 @@ use lcmtypes::channels;
 use lcmtypes::grasp::{MocapScene, PlannerStatus, RobotState, TaskRequest};
 use planner::config::{load_grasp_set, Config};
 use planner::task_plan::{Destination, HandOverTask, HandUse, PickTask, TaskPlan};
-use planner::{Error, GraspSet};
+use grasp::GraspSet;
+use crate::Error;
 
 use crate::messages;
 
@@ -37,16 +38,6 @@ pub struct ServeOptions {
     pub status_rate: f64,
 }
 
-fn now_us() -> i64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_micros() as i64)
-        .unwrap_or(0)
-}
-
-fn lcm_error(e: lcm::Error) -> Error {
-    Error::InvalidInput(format!("LCM: {e}"))
-}
 
 struct Planner {
     lcm: Lcm,
@@ -56,7 +47,7 @@ struct Planner {
 
 impl Planner {
     fn publish_status(&mut self) {
-        self.status.utime = now_us();
+        self.status.utime = lcm::utime_now();
         if let Err(e) = self.lcm.publish(channels::PLANNER_STATUS, &self.status) {
             tracing::warn!("cannot publish the planner status: {e}");
         }
@@ -90,11 +81,11 @@ fn compute_grasp_set(
     object: &str,
     done: usize,
     total: usize,
-) -> planner::Result<GraspSet> {
+) -> crate::Result<GraspSet> {
     use std::sync::atomic::{AtomicUsize, Ordering};
     let model = robots::load_object(object)?;
     let params = cfg.precompute_params(&opts.robot);
-    let cache = planner::GraspCache::new(&opts.grasp_cache);
+    let cache = grasp::GraspCache::new(&opts.grasp_cache);
     let (finished, of) = (AtomicUsize::new(0), AtomicUsize::new(1));
     let progress = |k: usize, n: usize| {
         finished.store(k, Ordering::Relaxed);
@@ -102,7 +93,7 @@ fn compute_grasp_set(
     };
     std::thread::scope(|s| {
         let work = s
-            .spawn(|| planner::precompute::cached(&cache, robot, hand, &model, &params, &progress));
+            .spawn(|| grasp::precompute::cached(&cache, robot, hand, &model, &params, &progress));
         while !work.is_finished() {
             let part = finished.load(Ordering::Relaxed) as f32 / of.load(Ordering::Relaxed) as f32;
             p.status.progress = ((done as f32 + part) / total.max(1) as f32).min(1.0);
@@ -110,13 +101,14 @@ fn compute_grasp_set(
             std::thread::sleep(Duration::from_millis(500));
         }
         work.join()
-            .unwrap_or_else(|_| Err(Error::InvalidInput("grasp-set computation panicked".into())))
+            .map_err(|_| Error::WorkerPanicked("grasp-set computation".into()))?
+            .map_err(Error::from)
     })
 }
 
 /// Runs the process until it is killed.
-pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
-    let lcm = Lcm::new(opts.lcm_url.as_deref()).map_err(lcm_error)?;
+pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
+    let lcm = Lcm::new(opts.lcm_url.as_deref())?;
     let mut p = Planner {
         lcm: lcm.clone(),
         status: PlannerStatus::default(),
@@ -125,13 +117,13 @@ pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
     p.set_state(PlannerStatus::STATE_STARTING, "");
     let scenes = lcm
         .subscribe::<MocapScene>(channels::MOCAP_SCENE)
-        .map_err(lcm_error)?;
+        ?;
     let states = lcm
         .subscribe::<RobotState>(channels::ROBOT_STATE)
-        .map_err(lcm_error)?;
+        ?;
     let tasks = lcm
         .subscribe::<TaskRequest>(channels::TASK_REQUEST)
-        .map_err(lcm_error)?;
+        ?;
     let _handler = lcm.spawn_handler(Duration::from_millis(20));
     let cfg = Config::read(&opts.config)?;
     let robot = robots::load_robot(&opts.robot)?;
@@ -184,12 +176,12 @@ pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
             recv(scenes.receiver()) -> m => match m {
                 Ok(Ok(r)) => scene = Some((r.msg, Instant::now())),
                 Ok(Err(bad)) => { p.status.bad_messages += 1; tracing::warn!("{bad}"); }
-                Err(_) => return Err(Error::InvalidInput("the LCM subscription closed".into())),
+                Err(_) => return Err(Error::SubscriptionClosed),
             },
             recv(states.receiver()) -> m => match m {
                 Ok(Ok(r)) => state = Some(r.msg),
                 Ok(Err(bad)) => { p.status.bad_messages += 1; tracing::warn!("{bad}"); }
-                Err(_) => return Err(Error::InvalidInput("the LCM subscription closed".into())),
+                Err(_) => return Err(Error::SubscriptionClosed),
             },
             recv(tasks.receiver()) -> m => match m {
                 Ok(Ok(r)) => {
@@ -201,7 +193,7 @@ pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
                     tracing::warn!("{bad}");
                     p.publish_status();
                 }
-                Err(_) => return Err(Error::InvalidInput("the LCM subscription closed".into())),
+                Err(_) => return Err(Error::SubscriptionClosed),
             },
             recv(ticker) -> _ => p.publish_status(),
         }
@@ -233,7 +225,7 @@ pub fn serve(opts: &ServeOptions) -> planner::Result<()> {
                 Ok(plan) => {
                     let plan_id = p.next_plan_id;
                     p.next_plan_id += 1;
-                    let msg = messages::plan_message(&plan, plan_id, task.task_id, now_us());
+                    let msg = messages::plan_message(&plan, plan_id, task.task_id, lcm::utime_now());
                     if let Err(e) = p.lcm.publish(channels::PLAN, &msg) {
                         p.status.tasks_failed += 1;
                         p.set_state(
@@ -273,7 +265,7 @@ fn plan_task(
     scene: Option<&(MocapScene, Instant)>,
     state: Option<&RobotState>,
     max_age: Duration,
-) -> planner::Result<TaskPlan> {
+) -> crate::Result<TaskPlan> {
     let (scene, seen) = scene.ok_or_else(|| Error::InvalidInput("no scene received yet".into()))?;
     if seen.elapsed() > max_age {
         return Err(Error::InvalidInput(format!(
@@ -300,7 +292,7 @@ fn plan_task(
             let chain = chain
                 .map(str::to_string)
                 .unwrap_or_else(|| robot.hands[0].chain.clone());
-            planner::task_plan::plan_go_to(robot, &scene, &chain, &start, "home", &cfg.params)
+            Ok(planner::task_plan::plan_go_to(robot, &scene, &chain, &start, "home", &cfg.params)?)
         }
         TaskRequest::TASK_PICK_AND_DROP | TaskRequest::TASK_PICK_AND_PLACE => {
             let model = scene.body(&task.object)?.model.clone();
@@ -326,7 +318,7 @@ fn plan_task(
                 destination,
                 start: &start,
             };
-            planner::task_plan::plan_pick(robot, &pick, &cfg.params)
+            Ok(planner::task_plan::plan_pick(robot, &pick, &cfg.params)?)
         }
         TaskRequest::TASK_HAND_OVER => {
             let model = scene.body(&task.object)?.model.clone();
@@ -369,7 +361,7 @@ fn plan_task(
                 },
                 start: &start,
             };
-            planner::task_plan::plan_hand_over(robot, &hand_over, &cfg.params)
+            Ok(planner::task_plan::plan_hand_over(robot, &hand_over, &cfg.params)?)
         }
         other => Err(Error::InvalidInput(format!("unknown task kind {other}"))),
     }

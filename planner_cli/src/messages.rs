@@ -1,0 +1,107 @@
+//! Conversions between the library's scenes and plans and the LCM messages (the process side;
+//! the library knows no messages).
+
+use lcmtypes::grasp::{Plan, PlanStep, RobotState};
+use lcmtypes::plan_message;
+use plan::Step;
+use scene::scene::{BodyKind, Scene, SceneBody};
+use planner::task_plan::TaskPlan;
+use crate::Error;
+
+/// The steps of a plan message; an error names the first step that is malformed.
+pub fn steps_of(plan: &Plan) -> Result<Vec<Step>, String> {
+    plan.steps
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let t = &s.trajectory;
+            if t.positions.len() != t.times.len() {
+                return Err(format!(
+                    "step {k}: {} times but {} points",
+                    t.times.len(),
+                    t.positions.len()
+                ));
+            }
+            let action = plan_message::action_of(s)
+                .ok_or_else(|| format!("step {k} has an unknown kind {}", s.step))?;
+            Ok(Step::new(s.label.clone(), action))
+        })
+        .collect()
+}
+
+/// The robot's joint values from a robot state, in model order.
+pub fn configuration_of(robot: &robots::Robot, state: &RobotState) -> crate::Result<Vec<f64>> {
+    if state.robot != robot.name() {
+        return Err(Error::InvalidInput(format!(
+            "the robot state is of '{}', this planner plans for '{}'",
+            state.robot,
+            robot.name()
+        )));
+    }
+    let mut q = robot.model.zero_config();
+    for (d, name) in robot.model.dof_names().iter().enumerate() {
+        let k = state
+            .joint_names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| Error::InvalidInput(format!("the robot state has no joint {name}")))?;
+        let v = *state.positions.get(k).ok_or_else(|| {
+            Error::InvalidInput("the robot state has fewer positions than joints".into())
+        })?;
+        if !v.is_finite() {
+            return Err(Error::InvalidInput(format!(
+                "the robot state's joint {name} is {v}"
+            )));
+        }
+        q[d] = v;
+    }
+    Ok(q)
+}
+
+/// The message of a plan.
+pub fn plan_message(plan: &TaskPlan, plan_id: i64, task_id: i64, utime: i64) -> Plan {
+    let steps: Vec<PlanStep> = plan.steps.iter().map(plan_message::step_message).collect();
+    Plan {
+        utime,
+        plan_id,
+        task_id,
+        num_steps: steps.len() as i32,
+        steps,
+    }
+}
+
+/// A pose message as a pose, checked (finite, unit quaternion).
+pub fn pose_of(p: &lcmtypes::grasp::Pose) -> Result<robots::Pose, String> {
+    scene::scene::pose_from_parts(&p.position, &p.orientation)
+}
+
+/// A motion-capture frame as a scene; a body with a bad pose or an unknown kind is an error
+/// naming it.
+pub fn scene_of(m: &lcmtypes::grasp::MocapScene) -> crate::Result<Scene> {
+    use lcmtypes::grasp::Body;
+    let mut bodies = Vec::new();
+    for b in &m.bodies {
+        let kind = match b.kind {
+            Body::KIND_ROBOT_BASE => BodyKind::RobotBase,
+            Body::KIND_TARGET_OBJECT => BodyKind::TargetObject,
+            Body::KIND_OBSTACLE => BodyKind::Obstacle,
+            Body::KIND_TABLE => BodyKind::Table,
+            Body::KIND_CONTAINER => BodyKind::Container,
+            k => {
+                return Err(crate::Error::InvalidInput(format!(
+                    "scene body '{}' has an unknown kind {k}",
+                    b.name
+                )))
+            }
+        };
+        let pose = pose_of(&b.pose)
+            .map_err(|r| crate::Error::InvalidInput(format!("scene body '{}': {r}", b.name)))?;
+        bodies.push(SceneBody::new(&b.name, kind, &b.model, &pose));
+    }
+    let scene = Scene {
+        bodies,
+        place_target: None,
+    };
+    scene.check()?;
+    Ok(scene)
+}
