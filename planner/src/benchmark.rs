@@ -18,7 +18,9 @@ use serde::Serialize;
 use grasp::grasp_set::GraspSet;
 use scene::scene::{PlanningScene, Scene};
 use scene::scene_generator::{random_scene, RandomSceneParams};
-use crate::task_plan::{plan_reach, rank, PlannerParams};
+use crate::motion::{plan_reach};
+use crate::ranking::{rank};
+use crate::task_plan::{PlannerParams};
 use crate::validation::GraspProblem;
 use crate::Result;
 

@@ -292,24 +292,31 @@ pub struct Config {
 }
 
 impl Config {
+    /// The scoring parameters of `hand` of `robot`, its own settings resolved
+    /// ([`ScoringTable::for_hand`](crate::scoring::ScoringTable::for_hand)).
+    pub fn scoring_for(&self, robot: &str, hand: &str) -> crate::scoring::ScoringParams {
+        self.params.scoring.for_hand(robot, hand)
+    }
+
     /// Parses a configuration; unknown keys and bad values are errors.
     pub fn from_toml(text: &str) -> Result<Config> {
         let f: File = toml::from_str(text).map_err(|e| Error::InvalidInput(e.to_string()))?;
         let mut p = PlannerParams::default();
-        let s = &mut p.scoring;
+        let s = &mut p.scoring.common;
         s.c_quality = f.scoring.c1.unwrap_or(s.c_quality);
         s.c_direction = f.scoring.c2.unwrap_or(s.c_direction);
         s.c_environment = f.scoring.c3.unwrap_or(s.c_environment);
         s.neighbours = f.scoring.k.unwrap_or(s.neighbours);
         s.clearance_at = f.scoring.g_e_at.unwrap_or(s.clearance_at);
         for (robot, r) in &f.robots {
+            let by_hand = &mut p.scoring.by_hand;
             for (hand, link) in &r.reach_from {
-                s.reach_from
-                    .insert((robot.clone(), hand.clone()), link.clone());
+                let entry = by_hand.entry((robot.clone(), hand.clone())).or_default();
+                entry.reach_from = Some(link.clone());
             }
             for (hand, at) in &r.g_e_at {
-                s.clearance_at_by_hand
-                    .insert((robot.clone(), hand.clone()), *at);
+                let entry = by_hand.entry((robot.clone(), hand.clone())).or_default();
+                entry.clearance_at = Some(*at);
             }
         }
         let d = &mut p.distance_map;
@@ -458,14 +465,17 @@ mod tests {
         assert!(c.benchmark.contains_key("hrp2"));
         assert!(c.benchmark.contains_key("puma560_barrett"));
         use crate::scoring::ClearanceAt;
-        let s = &c.params.scoring;
         assert_eq!(
-            s.for_hand("puma560_barrett", "barrett").clearance_at,
+            c.scoring_for("puma560_barrett", "barrett").clearance_at,
             ClearanceAt::TargetAndContacts
         );
         assert_eq!(
-            s.for_hand("hrp2", "right").clearance_at,
+            c.scoring_for("hrp2", "right").clearance_at,
             ClearanceAt::Target
+        );
+        assert_eq!(
+            c.scoring_for("hrp2", "left").reach_from.as_deref(),
+            Some("l_shoulder_link")
         );
         assert_eq!(c.precompute_params("puma560_barrett").spacing, 0.01);
         assert_eq!(c.precompute_params("hrp2").spacing, 0.02);

@@ -27,6 +27,10 @@ pub mod error;
 pub mod plan_replay;
 pub mod rrt;
 pub mod scoring;
+pub mod hand_over;
+pub mod motion;
+pub mod pick;
+pub mod ranking;
 pub mod task_plan;
 pub mod validation;
 

@@ -308,7 +308,8 @@ pub fn object_position(report: &ReplayReport, name: &str) -> Option<Point3<f64>>
 mod tests {
     use super::*;
     use crate::config::{default_path, grasps_dir, load_grasp_set, Config};
-    use crate::task_plan::{plan_pick, Destination, PickTask};
+    use crate::pick::{plan_pick, PickTask};
+use crate::task_plan::{Destination};
 
     fn scene() -> Scene {
         Scene::read(

@@ -18,7 +18,8 @@ use crate::distance_map::DistanceMap;
 use grasp::grasp_set::GraspSet;
 use crate::{Error, Result};
 
-/// The coefficients of G and the neighbourhood of G_e.
+/// The coefficients of G, the neighbourhood of G_e and where the hand's G_b and G_e look, for
+/// one hand of one robot ([`ScoringTable::for_hand`] resolves them from the configuration).
 ///
 /// The defaults (c1 = 10, c2 = 3, c3 = 100, k = 8) were chosen on random scenes of seed 5,
 /// never on the benchmark's seed 1: c1 and c3 on 10 scenes each of HRP2 objects 2 and 3 (a
@@ -36,26 +37,39 @@ pub struct ScoringParams {
     pub c_environment: f64,
     /// k, the number of map points averaged for G_e.
     pub neighbours: usize,
-    /// Where "the robot" of G_b is, per (robot, hand): the link whose origin the arm reaches
-    /// from (its shoulder). Without an entry, the robot's base origin.
-    pub reach_from: std::collections::BTreeMap<(String, String), String>,
-    /// Where G_e reads the distance map (for the hand being scored: see
-    /// [`ScoringParams::for_hand`]).
+    /// Where "the robot" of G_b is: the link whose origin the arm reaches from (its shoulder);
+    /// `None`, the robot's base origin.
+    pub reach_from: Option<String>,
+    /// Where G_e reads the distance map.
     pub clearance_at: ClearanceAt,
-    /// Per (robot, hand), where G_e reads the map when not at [`ScoringParams::clearance_at`].
-    pub clearance_at_by_hand: std::collections::BTreeMap<(String, String), ClearanceAt>,
 }
 
-impl ScoringParams {
-    /// The parameters for scoring the grasps of `hand` of `robot`: its own
-    /// [`ClearanceAt`] when it has one.
+/// What one hand of one robot scores with instead of the common settings.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct HandScoring {
+    /// Its [`ScoringParams::reach_from`].
+    pub reach_from: Option<String>,
+    /// Its [`ScoringParams::clearance_at`], when not the common one.
+    pub clearance_at: Option<ClearanceAt>,
+}
+
+/// The scoring settings of every hand: the common ones and, per (robot, hand), what differs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ScoringTable {
+    /// The settings of a hand without an entry in [`ScoringTable::by_hand`].
+    pub common: ScoringParams,
+    /// Per (robot, hand), what that hand scores with instead.
+    pub by_hand: std::collections::BTreeMap<(String, String), HandScoring>,
+}
+
+impl ScoringTable {
+    /// The parameters for scoring the grasps of `hand` of `robot`: the common ones with the
+    /// hand's own settings in place. The one place where per-hand settings are resolved.
     pub fn for_hand(&self, robot: &str, hand: &str) -> ScoringParams {
-        let mut p = self.clone();
-        if let Some(at) = self
-            .clearance_at_by_hand
-            .get(&(robot.to_string(), hand.to_string()))
-        {
-            p.clearance_at = *at;
+        let mut p = self.common.clone();
+        if let Some(h) = self.by_hand.get(&(robot.to_string(), hand.to_string())) {
+            p.reach_from = h.reach_from.clone();
+            p.clearance_at = h.clearance_at.unwrap_or(p.clearance_at);
         }
         p
     }
@@ -81,9 +95,8 @@ impl Default for ScoringParams {
             c_direction: 3.0,
             c_environment: 100.0,
             neighbours: 8,
-            reach_from: Default::default(),
+            reach_from: None,
             clearance_at: ClearanceAt::default(),
-            clearance_at_by_hand: Default::default(),
         }
     }
 }

@@ -135,17 +135,13 @@ impl<'a> GraspProblem<'a> {
         })
     }
 
-    /// Where the arm reaches from, robot frame: the origin of the link configured in
-    /// `scoring.reach_from` for this robot and hand (its shoulder) at the start configuration,
-    /// else the robot's base origin. G_b measures approach directions against the vector from
+    /// Where the arm reaches from, robot frame: the origin of the link `reach_from` (the
+    /// hand's [`ScoringParams::reach_from`](crate::scoring::ScoringParams::reach_from), its
+    /// shoulder) at the start configuration; with none, the robot's base origin. G_b measures approach directions against the vector from
     /// here to the object: from the floor under a humanoid, that vector points up through the
     /// table and favours grasps from below it.
-    pub fn reach_origin(
-        &self,
-        scoring: &crate::scoring::ScoringParams,
-    ) -> Result<nalgebra::Point3<f64>> {
-        let key = (self.robot.name().to_string(), self.hand.clone());
-        match scoring.reach_from.get(&key) {
+    pub fn reach_origin(&self, reach_from: Option<&str>) -> Result<nalgebra::Point3<f64>> {
+        match reach_from {
             None => Ok(nalgebra::Point3::origin()),
             Some(link) => {
                 let l = self.robot.model.link_id(link)?;

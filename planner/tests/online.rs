@@ -5,9 +5,10 @@ use planner::benchmark::{run_scene, BenchmarkSpec};
 use planner::config::{default_path, grasps_dir, load_grasp_set, Config};
 use planner::rrt;
 use scene::scene::{BodyKind, PlanningScene, Scene, SceneBody};
-use planner::task_plan::{
-    plan_hand_over, plan_pick, plan_reach, Destination, HandOverTask, HandUse, PickTask,
-};
+use planner::hand_over::{plan_hand_over, HandOverTask, HandUse};
+use planner::pick::{plan_pick, PickTask};
+use planner::motion::{plan_reach};
+use planner::task_plan::{Destination};
 use planner::validation::{first_valid, GraspProblem};
 use planner::Error;
 use plan::{Action, Step};
@@ -296,7 +297,7 @@ fn the_approach_path_never_passes_through_an_obstacle() {
         &start,
     )
     .unwrap();
-    let ranking = planner::task_plan::rank(&problem, &cfg.params).unwrap();
+    let ranking = planner::ranking::rank(&problem, &cfg.params).unwrap();
     let order = ranking.order();
     let found = first_valid(&problem, &order, &cfg.params.validation).unwrap();
     let valid = found.grasp.expect("a valid grasp in the shipped scene");
@@ -434,8 +435,8 @@ fn the_same_seed_gives_the_same_ranking_and_benchmark_numbers() {
             &start,
         )
         .unwrap();
-        let r1 = planner::task_plan::rank(&problem, &cfg.params).unwrap();
-        let r2 = planner::task_plan::rank(&problem, &cfg.params).unwrap();
+        let r1 = planner::ranking::rank(&problem, &cfg.params).unwrap();
+        let r2 = planner::ranking::rank(&problem, &cfg.params).unwrap();
         assert_eq!(r1.scores, r2.scores);
         match (a, again) {
             (Some(a), Some(b)) => {

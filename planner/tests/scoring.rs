@@ -4,7 +4,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::shape::{Cuboid, SharedShape};
 use planner::distance_map::{compute, DistanceMapParams};
 use grasp::grasp_set::{Grasp, GraspSet, GraspSetHeader, SamplingParams};
-use planner::scoring::{score_grasps, ScoringParams};
+use planner::scoring::{score_grasps, HandScoring, ScoringParams, ScoringTable};
 use robots::{Environment, Model, ObjectModel, Pose};
 
 /// A 4 cm cube centred at its frame's origin.
@@ -222,10 +222,13 @@ fn with_contacts_a_finger_closing_next_to_a_wall_lowers_g_e() {
     assert_eq!(at_target[0].environment, at_target[1].environment);
     assert!(at_target[0].environment > 0.1, "{at_target:?}");
     // Configured per hand, `for_hand` picks it for that hand only.
-    let mut p = ScoringParams::default();
-    p.clearance_at_by_hand.insert(
+    let mut p = ScoringTable::default();
+    p.by_hand.insert(
         ("puma560_barrett".into(), "barrett".into()),
-        ClearanceAt::TargetAndContacts,
+        HandScoring {
+            reach_from: None,
+            clearance_at: Some(ClearanceAt::TargetAndContacts),
+        },
     );
     assert_eq!(
         p.for_hand("puma560_barrett", "barrett").clearance_at,

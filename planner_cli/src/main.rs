@@ -72,9 +72,10 @@ struct SamplingArgs {
     /// Worker threads (default: all cores). The result does not depend on it.
     #[arg(long)]
     threads: Option<usize>,
-    /// Planner configuration (TOML): the robot's `grid_spacing`.
-    #[arg(long, default_value_os_t = planner::config::default_path())]
-    config: PathBuf,
+    /// Planner configuration (TOML): the robot's `grid_spacing` [default: $PLANNER_CONFIG if
+    /// set, else the built-in planner.toml].
+    #[arg(long)]
+    config: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -98,9 +99,10 @@ enum Command {
         #[arg(long, default_value_t = 1.0)]
         status_rate: f64,
         /// Where grasp sets missing from --grasps (or made for other models) are computed to
-        /// and kept.
-        #[arg(long, default_value_os_t = planner::config::grasp_cache_dir())]
-        grasp_cache: PathBuf,
+        /// and kept [default: $PLANNER_GRASP_CACHE if set, else
+        /// $XDG_CACHE_HOME/grasp-stack/grasp-sets, else $HOME/.cache/grasp-stack/grasp-sets].
+        #[arg(long)]
+        grasp_cache: Option<PathBuf>,
         #[command(flatten)]
         setup: SetupArgs,
     },
@@ -197,9 +199,10 @@ enum Command {
         width: u32,
         #[arg(long, default_value_t = 300)]
         height: u32,
-        /// Planner configuration (TOML).
-        #[arg(long, default_value_os_t = planner::config::default_path())]
-        config: PathBuf,
+        /// Planner configuration (TOML) [default: $PLANNER_CONFIG if set, else the built-in
+        /// planner.toml].
+        #[arg(long)]
+        config: Option<PathBuf>,
     },
     /// Check every plan of a recorded log (`lcmtool log2json` output): each is replayed from
     /// the robot state and against the scene received last before it, with the robots
@@ -286,12 +289,27 @@ enum Command {
 /// Where the configuration and the grasp sets are.
 #[derive(clap::Args, Debug, Clone)]
 struct SetupArgs {
-    /// Planner configuration (TOML).
-    #[arg(long, default_value_os_t = planner::config::default_path())]
-    config: PathBuf,
-    /// Directory of grasp-set files named ROBOT_HAND_OBJECT.grasps.
-    #[arg(long, default_value_os_t = planner::config::grasps_dir())]
-    grasps: PathBuf,
+    /// Planner configuration (TOML) [default: $PLANNER_CONFIG if set, else the built-in
+    /// planner.toml].
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Directory of grasp-set files named ROBOT_HAND_OBJECT.grasps [default:
+    /// $PLANNER_GRASPS_DIR if set, else the built-in grasp sets, unpacked into
+    /// $XDG_CACHE_HOME/grasp-stack/grasps-HASH, else $HOME/.cache/grasp-stack/grasps-HASH].
+    #[arg(long)]
+    grasps: Option<PathBuf>,
+}
+
+impl SetupArgs {
+    /// The configuration: --config, else $PLANNER_CONFIG, else the built-in one.
+    fn config(&self) -> crate::Result<Config> {
+        Ok(Config::load(self.config.as_deref())?)
+    }
+
+    /// The grasp-set directory: --grasps, else $PLANNER_GRASPS_DIR, else the built-in sets.
+    fn grasps(&self) -> crate::Result<PathBuf> {
+        Ok(planner::config::grasps_dir_or(self.grasps.as_deref())?)
+    }
 }
 
 /// A scene and the grasping hand.
@@ -375,7 +393,7 @@ fn main() {
 }
 
 fn params_of(s: &SamplingArgs, robot: &str, policy: Policy) -> crate::Result<PrecomputeParams> {
-    let configured = Config::read(&s.config)?.precompute_params(robot);
+    let configured = Config::load(s.config.as_deref())?.precompute_params(robot);
     Ok(PrecomputeParams {
         spacing: s.spacing.unwrap_or(configured.spacing),
         rolls: s.rolls,
@@ -445,7 +463,7 @@ fn run(cli: Cli) -> crate::Result<()> {
             out,
             setup,
         } => {
-            let cfg = Config::read(&setup.config)?;
+            let cfg = setup.config()?;
             let b = benchmark_section(&cfg, &robot)?;
             let scene = scene::scene_generator::random_scene(&b.scenes, &object, seed)?;
             match out {
@@ -476,9 +494,9 @@ fn run(cli: Cli) -> crate::Result<()> {
             serve::serve(&serve::ServeOptions {
                 lcm_url,
                 robot,
-                config: setup.config,
-                grasps: setup.grasps,
-                grasp_cache,
+                config: planner::config::config_path_or(setup.config.as_deref())?,
+                grasps: setup.grasps()?,
+                grasp_cache: planner::config::grasp_cache_dir_or(grasp_cache.as_deref())?,
                 objects,
                 scene_max_age: std::time::Duration::from_secs_f64(scene_max_age),
                 status_rate,
@@ -524,7 +542,7 @@ fn run(cli: Cli) -> crate::Result<()> {
             height,
             config,
         } => {
-            let cfg = Config::read(&config)?;
+            let cfg = Config::load(config.as_deref())?;
             let r = robots::load_robot(&robot)?;
             let scene = Scene::read(&scene)?;
             let start = start.unwrap_or_else(|| cfg.start_pose(&robot).to_string());
@@ -724,7 +742,9 @@ fn show(file: &std::path::Path, as_json: bool, limit: Option<usize>) -> crate::R
 
 use planner::config::{load_grasp_set, BenchmarkSection, Config};
 use scene::scene::{PlanningScene, Scene};
-use planner::task_plan::{Destination, HandOverTask, HandUse, PickTask};
+use planner::task_plan::{Destination};
+use planner::hand_over::{HandOverTask, HandUse};
+use planner::pick::{PickTask};
 use std::f64::consts::PI;
 
 fn benchmark_section<'a>(cfg: &'a Config, robot: &str) -> crate::Result<&'a BenchmarkSection> {
@@ -765,11 +785,11 @@ impl Loaded {
 }
 
 fn load(p: &ProblemArgs) -> crate::Result<Loaded> {
-    let cfg = Config::read(&p.setup.config)?;
+    let cfg = p.setup.config()?;
     let robot = robots::load_robot(&p.robot)?;
     let scene = Scene::read(&p.scene)?;
     let model = &scene.body(&p.object)?.model;
-    let set = load_grasp_set(&p.setup.grasps, &p.robot, &p.hand, model)?;
+    let set = load_grasp_set(&p.setup.grasps()?, &p.robot, &p.hand, model)?;
     let chain = p
         .chain
         .clone()
@@ -809,7 +829,7 @@ fn rank_command(p: &ProblemArgs, as_json: bool, limit: Option<usize>) -> crate::
     let scene = PlanningScene::new(&l.scene, &p.object)?;
     let setup_s = t.elapsed().as_secs_f64();
     let problem = l.problem(&p.hand, &scene)?;
-    let ranking = planner::task_plan::rank(&problem, &l.cfg.params)?;
+    let ranking = planner::ranking::rank(&problem, &l.cfg.params)?;
     let t = std::time::Instant::now();
     let first =
         planner::validation::first_valid(&problem, &ranking.order(), &l.cfg.params.validation)?;
@@ -954,7 +974,7 @@ fn plan_command(
                 destination,
                 start: &l.start,
             };
-            planner::task_plan::plan_pick(&l.robot, &task, &l.cfg.params)?
+            planner::pick::plan_pick(&l.robot, &task, &l.cfg.params)?
         }
         TaskKind::HandOver => {
             let to_hand = target
@@ -962,7 +982,7 @@ fn plan_command(
                 .as_deref()
                 .ok_or_else(|| crate::Error::InvalidInput("hand-over needs --to-hand".into()))?;
             let model = &l.scene.body(&p.object)?.model;
-            let to_set = load_grasp_set(&p.setup.grasps, &p.robot, to_hand, model)?;
+            let to_set = load_grasp_set(&p.setup.grasps()?, &p.robot, to_hand, model)?;
             let to_chain = target
                 .to_chain
                 .as_deref()
@@ -987,7 +1007,7 @@ fn plan_command(
                 },
                 start: &l.start,
             };
-            planner::task_plan::plan_hand_over(&l.robot, &task, &l.cfg.params)?
+            planner::hand_over::plan_hand_over(&l.robot, &task, &l.cfg.params)?
         }
     };
     if verbose {
@@ -1095,7 +1115,7 @@ fn render_scores(p: &ProblemArgs, out: &Path) -> crate::Result<()> {
     std::fs::create_dir_all(out).map_err(io_error_on(out))?;
     let scene = PlanningScene::new(&l.scene, &p.object)?;
     let problem = l.problem(&p.hand, &scene)?;
-    let ranking = planner::task_plan::rank(&problem, &l.cfg.params)?;
+    let ranking = planner::ranking::rank(&problem, &l.cfg.params)?;
     let written =
         figures::render::render_scores(&scene, &ranking.map, &l.set, &ranking.scores, out)?;
     for w in written {
@@ -1113,7 +1133,8 @@ fn benchmark_command(
     out: &Path,
     setup: &SetupArgs,
 ) -> crate::Result<()> {
-    let cfg = Config::read(&setup.config)?;
+    let cfg = setup.config()?;
+    let grasps = setup.grasps()?;
     let robot_names: Vec<String> = if robots_wanted.is_empty() {
         cfg.benchmark.keys().cloned().collect()
     } else {
@@ -1129,7 +1150,7 @@ fn benchmark_command(
         let robot = robots::load_robot(name)?;
         let first = results.len();
         for object in objects {
-            let set = load_grasp_set(&setup.grasps, name, &b.hand, object)?;
+            let set = load_grasp_set(&grasps, name, &b.hand, object)?;
             let spec = planner::benchmark::BenchmarkSpec {
                 hand: b.hand.clone(),
                 chain: cfg.chain_for(name, &b.hand).map(str::to_string),

@@ -1,7 +1,8 @@
 //! Conversions between the library's scenes and plans and the LCM messages (the process side;
 //! the library knows no messages).
 
-use lcmtypes::grasp::{Plan, PlanStep, RobotState};
+use lcmtypes::grasp::{Plan, PlanStep, RobotState, TaskRequest};
+use planner::task_plan::{Destination, Goal, Task};
 use lcmtypes::plan_message;
 use plan::Step;
 use scene::scene::{BodyKind, Scene, SceneBody};
@@ -104,4 +105,42 @@ pub fn scene_of(m: &lcmtypes::grasp::MocapScene) -> crate::Result<Scene> {
     };
     scene.check()?;
     Ok(scene)
+}
+
+/// A task request as the planner's task; an unknown kind or a bad place pose is an error
+/// naming it. An empty hand or receiving hand means the planner's default
+/// ([`Task::hand`], [`Task::to_hand`]).
+pub fn task_of(m: &TaskRequest) -> crate::Result<Task> {
+    let name = |s: &str| (!s.is_empty()).then(|| s.to_string());
+    let place = || -> crate::Result<Destination> {
+        Ok(Destination::Place {
+            pose: pose_of(&m.place_pose)
+                .map_err(|r| crate::Error::InvalidInput(format!("place pose: {r}")))?,
+        })
+    };
+    let goal = match m.task {
+        TaskRequest::TASK_GO_HOME => Goal::GoTo {
+            pose: "home".into(),
+        },
+        TaskRequest::TASK_PICK_AND_DROP => Goal::Pick(Destination::Drop {
+            container: m.container.clone(),
+        }),
+        TaskRequest::TASK_PICK_AND_PLACE => Goal::Pick(place()?),
+        TaskRequest::TASK_HAND_OVER => Goal::HandOver {
+            to_hand: name(&m.to_hand),
+            to_chain: None,
+            destination: place()?,
+        },
+        other => {
+            return Err(crate::Error::InvalidInput(format!(
+                "unknown task kind {other}"
+            )))
+        }
+    };
+    Ok(Task {
+        object: m.object.clone(),
+        hand: name(&m.hand),
+        chain: None,
+        goal,
+    })
 }

@@ -11,7 +11,7 @@ use lcm::Lcm;
 use lcmtypes::channels;
 use lcmtypes::grasp::{MocapScene, PlannerStatus, RobotState, TaskRequest};
 use planner::config::{load_grasp_set, Config};
-use planner::task_plan::{Destination, HandOverTask, HandUse, PickTask, TaskPlan};
+use planner::task_plan::TaskPlan;
 use grasp::GraspSet;
 use crate::Error;
 
@@ -277,92 +277,6 @@ fn plan_task(
     let state = state.ok_or_else(|| Error::InvalidInput("no robot state received yet".into()))?;
     let scene = messages::scene_of(scene)?;
     let start = messages::configuration_of(robot, state)?;
-    let hand = if task.hand.is_empty() {
-        robot
-            .hands
-            .first()
-            .map(|h| h.name.clone())
-            .ok_or_else(|| Error::InvalidInput("the robot has no hand".into()))?
-    } else {
-        robot.hand(&task.hand)?.name.clone()
-    };
-    let chain = cfg.chain_for(robot.name(), &hand);
-    match task.task {
-        TaskRequest::TASK_GO_HOME => {
-            let chain = chain
-                .map(str::to_string)
-                .unwrap_or_else(|| robot.hands[0].chain.clone());
-            Ok(planner::task_plan::plan_go_to(robot, &scene, &chain, &start, "home", &cfg.params)?)
-        }
-        TaskRequest::TASK_PICK_AND_DROP | TaskRequest::TASK_PICK_AND_PLACE => {
-            let model = scene.body(&task.object)?.model.clone();
-            let set = sets.get(&(hand.clone(), model.clone())).ok_or_else(|| {
-                Error::InvalidInput(format!("no grasp set of hand {hand} for {model}"))
-            })?;
-            let destination = if task.task == TaskRequest::TASK_PICK_AND_DROP {
-                Destination::Drop {
-                    container: task.container.clone(),
-                }
-            } else {
-                Destination::Place {
-                    pose: messages::pose_of(&task.place_pose)
-                        .map_err(|r| Error::InvalidInput(format!("place pose: {r}")))?,
-                }
-            };
-            let pick = PickTask {
-                scene: &scene,
-                object: &task.object,
-                hand: &hand,
-                chain,
-                set,
-                destination,
-                start: &start,
-            };
-            Ok(planner::task_plan::plan_pick(robot, &pick, &cfg.params)?)
-        }
-        TaskRequest::TASK_HAND_OVER => {
-            let model = scene.body(&task.object)?.model.clone();
-            // The receiving hand: the one named, else the first other hand.
-            let to_hand = if task.to_hand.is_empty() {
-                robot
-                    .hands
-                    .iter()
-                    .find(|h| h.name != hand)
-                    .map(|h| h.name.clone())
-                    .ok_or_else(|| {
-                        Error::InvalidInput("a hand-over needs a robot with two hands".into())
-                    })?
-            } else {
-                robot.hand(&task.to_hand)?.name.clone()
-            };
-            let set_of = |h: &str| {
-                sets.get(&(h.to_string(), model.clone())).ok_or_else(|| {
-                    Error::InvalidInput(format!("no grasp set of hand {h} for {model}"))
-                })
-            };
-            let hand_over_point = cfg.hand_over_point(robot.name())?;
-            let hand_over = HandOverTask {
-                scene: &scene,
-                object: &task.object,
-                giver: HandUse {
-                    hand: &hand,
-                    chain,
-                    set: set_of(&hand)?,
-                },
-                taker: HandUse {
-                    hand: &to_hand,
-                    chain: cfg.chain_for(robot.name(), &to_hand),
-                    set: set_of(&to_hand)?,
-                },
-                hand_over_point,
-                destination: Destination::Place {
-                    pose: messages::pose_of(&task.place_pose)
-                        .map_err(|r| Error::InvalidInput(format!("place pose: {r}")))?,
-                },
-                start: &start,
-            };
-            Ok(planner::task_plan::plan_hand_over(robot, &hand_over, &cfg.params)?)
-        }
-        other => Err(Error::InvalidInput(format!("unknown task kind {other}"))),
-    }
+    let task = messages::task_of(task)?;
+    Ok(task.plan(robot, cfg, sets, &scene, &start)?)
 }

@@ -1,0 +1,55 @@
+//! The ranking of a grasp set in a scene (paper section II-D): the distance map of the scene's
+//! target and G for every grasp, seen from where the arm reaches from.
+
+use std::time::Instant;
+
+
+use crate::distance_map::{self, DistanceMap};
+use crate::scoring::{score_grasps, GraspScore};
+use crate::validation::GraspProblem;
+use crate::Result;
+use crate::task_plan::{PlannerParams};
+
+/// The ranking of a grasp set in a scene.
+#[derive(Debug, Clone)]
+pub struct Ranking {
+    /// Grasps best first.
+    pub scores: Vec<GraspScore>,
+    /// The distance map G_e was read from.
+    pub map: DistanceMap,
+    /// Seconds for the distance map.
+    pub distance_map_seconds: f64,
+    /// Seconds for scoring.
+    pub scoring_seconds: f64,
+}
+
+impl Ranking {
+    /// The grasp indices, best first.
+    pub fn order(&self) -> Vec<usize> {
+        self.scores.iter().map(|s| s.index).collect()
+    }
+}
+
+/// Scores every grasp of the problem's set for its scene's target, seen from where the arm
+/// reaches from ([`GraspProblem::reach_origin`]).
+pub fn rank(problem: &GraspProblem, params: &PlannerParams) -> Result<Ranking> {
+    let (set, scene) = (problem.set, problem.scene);
+    let scoring = params.scoring.for_hand(problem.robot.name(), &problem.hand);
+    let reach_from = problem.reach_origin(scoring.reach_from.as_deref())?;
+    let t = Instant::now();
+    let map = distance_map::compute(
+        &scene.target,
+        &scene.target_pose,
+        &scene.obstacles,
+        &params.distance_map,
+    )?;
+    let distance_map_seconds = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let scores = score_grasps(set, &scene.target_pose, &reach_from, &map, &scoring)?;
+    Ok(Ranking {
+        scores,
+        map,
+        distance_map_seconds,
+        scoring_seconds: t.elapsed().as_secs_f64(),
+    })
+}
