@@ -184,7 +184,7 @@ fn the_cache_computes_once_and_then_loads() {
 fn the_shipped_grasp_sets_match_the_models() {
     // planner/grasps/ holds the sets of every hand on the three objects (scripts/grasp-sets);
     // a model change without recomputing them fails here, naming the model.
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("grasps");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../planner/grasps");
     let mut n = 0;
     for (robot, hand) in [
         ("hrp2", "right"),

@@ -42,15 +42,6 @@ pub enum Error {
         source: std::io::Error,
     },
 
-    /// A name the scene or the task refers to is not in the scene.
-    #[error("unknown object '{name}' (the scene has: {known})")]
-    UnknownObject {
-        /// The name asked for.
-        name: String,
-        /// The bodies the scene has.
-        known: String,
-    },
-
     /// The motion planner's start configuration is invalid.
     #[error("motion planning: the start configuration is invalid: {0}")]
     StartInvalid(String),

@@ -148,7 +148,7 @@ pub(crate) fn drop_palms(
     let id = scene
         .obstacles
         .body_id(container)
-        .ok_or_else(|| Error::UnknownObject {
+        .ok_or_else(|| Error::Scene(scene::Error::UnknownObject {
             name: container.to_string(),
             known: scene
                 .obstacles
@@ -157,7 +157,7 @@ pub(crate) fn drop_palms(
                 .map(|b| b.name.as_str())
                 .collect::<Vec<_>>()
                 .join(", "),
-        })?;
+        }))?;
     if scene.obstacle_kinds[id] != BodyKind::Container {
         return Err(Error::InvalidInput(format!(
             "'{container}' is not a container"

@@ -80,14 +80,14 @@ pub fn replay_plan(
         objects
             .iter()
             .position(|o| o.name == name)
-            .ok_or_else(|| Error::UnknownObject {
+            .ok_or_else(|| Error::Scene(scene::Error::UnknownObject {
                 name: name.to_string(),
                 known: objects
                     .iter()
                     .map(|o| o.name.as_str())
                     .collect::<Vec<_>>()
                     .join(", "),
-            })
+            }))
     };
     for s in steps {
         if let Action::Attach { hand, object } | Action::Detach { hand, object } = &s.action {

@@ -352,7 +352,7 @@ fn an_unreachable_object_fails_with_the_reason() {
     };
     assert!(matches!(
         plan_pick(&robot, &unknown, &cfg.params),
-        Err(Error::UnknownObject { .. })
+        Err(Error::Scene(scene::Error::UnknownObject { .. }))
     ));
 }
 

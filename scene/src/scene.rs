@@ -328,32 +328,33 @@ impl PlanningScene {
 mod tests {
     use super::*;
 
-    const SCENE: &str = r#"
-[[bodies]]
-name = "hrp2"
-kind = "robot_base"
-model = "hrp2"
-position = [0.0, 0.0, 0.0]
-orientation = [1.0, 0.0, 0.0, 0.0]
+    /// The shipped trash-can scene file.
+    fn trash_can_file() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../planner/scenes/trash_can.toml")
+    }
 
-[[bodies]]
-name = "table"
-kind = "table"
-model = "table"
-position = [0.75, 0.0, 0.0]
-orientation = [1.0, 0.0, 0.0, 0.0]
-
-[[bodies]]
-name = "object1"
-kind = "target_object"
-model = "object1"
-position = [0.45, -0.1, 0.7]
-orientation = [1.0, 0.0, 0.0, 0.0]
-"#;
+    /// The robot, the table and object 1 of the trash-can scene, the table 10 cm further
+    /// away and object 1 square to it at (0.45, -0.1) on its top.
+    fn small_scene() -> Scene {
+        let mut s = Scene::read(&trash_can_file()).unwrap();
+        s.bodies
+            .retain(|b| ["hrp2", "table", "object1"].contains(&b.name.as_str()));
+        for b in &mut s.bodies {
+            match b.name.as_str() {
+                "table" => b.position = [0.75, 0.0, 0.0],
+                "object1" => {
+                    b.position = [0.45, -0.1, 0.7];
+                    b.orientation = [1.0, 0.0, 0.0, 0.0];
+                }
+                _ => {}
+            }
+        }
+        s
+    }
 
     #[test]
     fn parses_and_round_trips() {
-        let s = Scene::from_toml(SCENE).unwrap();
+        let s = small_scene();
         assert_eq!(s.bodies.len(), 3);
         assert_eq!(s.targets(), vec!["object1"]);
         let again = Scene::from_toml(&s.to_toml()).unwrap();
@@ -369,15 +370,23 @@ orientation = [1.0, 0.0, 0.0, 0.0]
 
     #[test]
     fn bad_scenes_are_errors() {
+        let text = std::fs::read_to_string(trash_can_file()).unwrap();
+        // The scene file with the first `from` in it made `to`.
+        let edited = |from: &str, to: &str| {
+            let t = text.replacen(from, to, 1);
+            assert_ne!(t, text, "no {from:?} in the scene file");
+            t
+        };
         let cases = [
-            SCENE.replace(
-                "[1.0, 0.0, 0.0, 0.0]\n\n[[bodies]]\nname = \"table\"",
-                "[2.0, 0.0, 0.0, 0.0]\n\n[[bodies]]\nname = \"table\"",
+            // The robot base's orientation (the first body's) is not a unit quaternion.
+            edited(
+                "orientation = [1.0, 0.0, 0.0, 0.0]",
+                "orientation = [2.0, 0.0, 0.0, 0.0]",
             ),
-            SCENE.replace("name = \"table\"", "name = \"hrp2\""),
-            SCENE.replace("kind = \"table\"", "kind = \"furniture\""),
-            SCENE.replace("position = [0.75, 0.0, 0.0]", "position = [0.75, 0.0]"),
-            SCENE.replace("position = [0.75, 0.0, 0.0]", "position = [0.75, nan, 0.0]"),
+            edited("name = \"table\"", "name = \"hrp2\""),
+            edited("kind = \"table\"", "kind = \"furniture\""),
+            edited("position = [0.65, 0.0, 0.0]", "position = [0.65, 0.0]"),
+            edited("position = [0.65, 0.0, 0.0]", "position = [0.65, nan, 0.0]"),
             "[[bodies]]\nname = \"x\"".to_string(),
             "not toml [".to_string(),
         ];
@@ -385,12 +394,13 @@ orientation = [1.0, 0.0, 0.0, 0.0]
             let e = Scene::from_toml(c).unwrap_err();
             assert!(matches!(e, Error::InvalidInput(_)), "{e}");
         }
-        let s = Scene::from_toml(SCENE).unwrap();
+        let s = Scene::from_toml(&text).unwrap();
         assert!(matches!(
             PlanningScene::new(&s, "object9"),
             Err(Error::UnknownObject { .. })
         ));
         let mut bad = s.clone();
+        assert_eq!(bad.bodies[1].name, "table");
         bad.bodies[1].model = "sofa".into();
         assert!(matches!(
             PlanningScene::new(&bad, "object1"),

@@ -1,11 +1,12 @@
 //! The sim bridge: it stands in for the motion-capture system and the world around the robot.
 //!
 //! - [`mocap`]: the simulated world of a scenario (a scene file in the planner's TOML format,
-//!   [`scene::Scene`]): robot states move the robot; a body a hand takes keeps its
-//!   pose relative to the palm (palm⁻¹ × body at that moment) and follows it; a released body
-//!   falls straight down under gravity onto the first resting body below it (table top, the
-//!   trash can's floor) or the floor at z = 0. Frames carry seeded Gaussian noise on the
-//!   positions and seeded dropped frames.
+//!   [`scene::Scene`]): robot states move the robot; a body the hands hold moves with them by
+//!   the stack's one rule, [`scene::object_follow::FollowedObject`] (it keeps its pose
+//!   relative to the palm of the first hand that took it, and passes to the next holder when
+//!   that hand lets go); a released body falls straight down under gravity onto the first
+//!   resting body below it (table top, the trash can's floor) or the floor at z = 0. Frames
+//!   carry seeded Gaussian noise on the positions and seeded dropped frames.
 //! - [`fall`]: how far a body can fall (a shape cast straight down; ray casts as fallback).
 //! - [`replay`]: when each event of a recording is sent again, for a speed factor and looping.
 //!

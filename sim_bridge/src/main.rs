@@ -143,7 +143,6 @@ fn main() {
     }
 }
 
-
 fn url_text(lcm: &lcm::Lcm) -> &str {
     if lcm.url().is_empty() {
         "LCM's default URL"

@@ -2,8 +2,8 @@
 //! knows no messages).
 
 use lcmtypes::grasp::{Body, MocapScene, Pose as PoseMsg, RobotState};
-use scene::BodyKind;
 use robots::Pose;
+use scene::BodyKind;
 use sim_bridge::mocap::{Frame, RobotStateInput};
 
 /// The `KIND_*` constant of `grasp.body_t` for a kind of body.

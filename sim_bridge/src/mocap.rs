@@ -1,22 +1,25 @@
 //! The simulated world a motion-capture system would see, and the frames it reports.
 //!
 //! [`World`] holds every body of a scenario with its pose. Robot states
-//! ([`World::apply_robot_state`]) move the robot's joints; a body a hand starts holding keeps
-//! the pose it had relative to that hand's palm at that moment (palm⁻¹ × body) and from then
-//! on is placed at palm × that offset; a body no hand holds any longer falls straight down
+//! ([`World::apply_robot_state`]) move the robot's joints, and the bodies the hands hold move
+//! with them by the stack's one held-object rule, [`FollowedObject`]: a body keeps the pose it
+//! had relative to the palm of the first hand that took it; when that hand lets go, it passes
+//! to the next holder where it is. A body no hand holds any longer falls straight down
 //! ([`World::step`], [`FallModel`]) onto the first resting body below it, or the floor
 //! ([`crate::fall`]). [`Mocap`] turns the world into numbered frames, with seeded Gaussian
 //! noise on the positions and seeded dropped frames.
 
 use std::collections::HashMap;
+use std::convert::Infallible;
 use std::path::Path;
 
 use nalgebra::Vector3;
 use parry3d_f64::shape::SharedShape;
-use scene::{BodyKind, Scene};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robots::{ObjectModel, Pose, Robot};
+use scene::object_follow::FollowedObject;
+use scene::{BodyKind, Scene};
 
 use crate::fall::{self, Support};
 use crate::{Error, Result};
@@ -62,12 +65,10 @@ impl Default for WorldOptions {
 pub enum Motion {
     /// Standing still (where the scenario put it, where it was placed, or where it landed).
     Resting,
-    /// Held by a hand.
+    /// Held by hands; it follows the first of them ([`FollowedObject`]).
     Held {
-        /// The hand (the robot's name for it).
+        /// The hand it follows (the robot's name for it).
         hand: String,
-        /// The body's pose in the palm frame, fixed when the hand took it.
-        in_palm: Pose,
     },
     /// Falling straight down.
     Falling {
@@ -85,16 +86,35 @@ pub struct WorldBody {
     pub kind: BodyKind,
     /// Its model in the robots crate.
     pub model: String,
-    /// World pose.
-    pub pose: Pose,
     shape: Option<SharedShape>,
-    motion: Motion,
+    /// Its world pose and the hands that hold it.
+    place: FollowedObject,
+    /// Its downward speed (m/s) while it falls; `None` while it rests or is held.
+    fall_speed: Option<f64>,
 }
 
 impl WorldBody {
+    /// World pose.
+    pub fn pose(&self) -> &Pose {
+        &self.place.pose
+    }
+
+    /// The hands that hold it, the one it follows first.
+    pub fn holders(&self) -> &[String] {
+        self.place.holders()
+    }
+
     /// What the body is doing.
-    pub fn motion(&self) -> &Motion {
-        &self.motion
+    pub fn motion(&self) -> Motion {
+        match (self.place.holders().first(), self.fall_speed) {
+            (Some(hand), _) => Motion::Held { hand: hand.clone() },
+            (None, Some(speed)) => Motion::Falling { speed },
+            (None, None) => Motion::Resting,
+        }
+    }
+
+    fn is_resting(&self) -> bool {
+        !self.place.is_held() && self.fall_speed.is_none()
     }
 
     /// Its collision shape (body frame); `None` for the robot base.
@@ -217,9 +237,9 @@ impl World {
                 name: b.name.clone(),
                 kind: b.kind,
                 model: b.model.clone(),
-                pose,
                 shape,
-                motion: Motion::Resting,
+                place: FollowedObject::new(pose),
+                fall_speed: None,
             });
         }
         Ok(World {
@@ -256,9 +276,7 @@ impl World {
 
     /// Whether some body is falling.
     pub fn is_falling(&self) -> bool {
-        self.bodies
-            .iter()
-            .any(|b| matches!(b.motion, Motion::Falling { .. }))
+        self.bodies.iter().any(|b| b.fall_speed.is_some())
     }
 
     /// The world pose of a hand's palm frame at the current joint positions.
@@ -279,17 +297,18 @@ impl World {
     pub fn set_pose(&mut self, name: &str, pose: Pose) -> Result<()> {
         let i = self.index(name)?;
         let b = &mut self.bodies[i];
-        if b.shape.is_none() || matches!(b.motion, Motion::Held { .. }) {
+        if b.shape.is_none() || b.place.is_held() {
             return Err(Error::InvalidOption(format!(
                 "'{name}' is the robot base or held by a hand; it cannot be moved"
             )));
         }
-        b.pose = pose;
-        b.motion = Motion::Resting;
+        b.place.pose = pose;
+        b.fall_speed = None;
         Ok(())
     }
 
-    /// Lets a body (not the robot base) fall from where it is, as if a hand released it.
+    /// Lets a body (not the robot base) fall from where it is, as if a hand released it (the
+    /// hands that held it, if any, no longer do).
     pub fn drop_body(&mut self, name: &str) -> Result<()> {
         let i = self.index(name)?;
         let b = &mut self.bodies[i];
@@ -298,7 +317,8 @@ impl World {
                 "'{name}' is the robot base; it cannot fall"
             )));
         }
-        b.motion = Motion::Falling { speed: 0.0 };
+        b.place = FollowedObject::new(b.place.pose);
+        b.fall_speed = Some(0.0);
         Ok(())
     }
 
@@ -376,6 +396,8 @@ impl World {
         if let Some(r) = self.robot.as_mut() {
             r.q = q;
         }
+        // Every hand's palm is in `palms`: the held-object rule's look-ups cannot fail.
+        let palm = |hand: &str| Ok::<Pose, Infallible>(palms[hand]);
         let mut events = Vec::new();
         for (i, b) in self.bodies.iter_mut().enumerate() {
             let hands: Vec<&str> = holds
@@ -383,38 +405,46 @@ impl World {
                 .filter(|(_, j)| *j == i)
                 .map(|(h, _)| h.as_str())
                 .collect();
-            let take = |hand: &str, pose: &Pose| Motion::Held {
-                hand: hand.to_string(),
-                in_palm: palms[hand].inverse() * pose,
-            };
-            match (&b.motion, hands.first()) {
-                (Motion::Held { hand, .. }, Some(_)) if hands.contains(&hand.as_str()) => {}
-                (Motion::Held { hand, .. }, Some(&to)) => {
-                    events.push(WorldEvent::HandedOver {
-                        object: b.name.clone(),
-                        from: hand.clone(),
-                        to: to.to_string(),
-                    });
-                    b.motion = take(to, &b.pose);
-                }
-                (Motion::Held { hand, .. }, None) => {
-                    events.push(WorldEvent::Released {
+            // The hands that no longer hold it let go, those that now do take hold, and it
+            // follows its first holder; the change of that holder is what is reported.
+            let followed = b.place.holders().first().cloned();
+            let letting_go: Vec<String> = b
+                .place
+                .holders()
+                .iter()
+                .filter(|h| !hands.contains(&h.as_str()))
+                .cloned()
+                .collect();
+            for hand in &letting_go {
+                let Ok(_) = b.place.detach(hand, palm);
+            }
+            for hand in &hands {
+                b.place.attach(hand, &palms[*hand]);
+            }
+            let Ok(()) = b.place.follow(palm);
+            match (followed, b.place.holders().first()) {
+                (None, Some(hand)) => {
+                    events.push(WorldEvent::Grasped {
                         object: b.name.clone(),
                         hand: hand.clone(),
                     });
-                    b.motion = Motion::Falling { speed: 0.0 };
+                    b.fall_speed = None;
                 }
-                (_, Some(&hand)) => {
-                    events.push(WorldEvent::Grasped {
+                (Some(from), Some(to)) if from != *to => {
+                    events.push(WorldEvent::HandedOver {
                         object: b.name.clone(),
-                        hand: hand.to_string(),
+                        from,
+                        to: to.clone(),
                     });
-                    b.motion = take(hand, &b.pose);
                 }
-                (_, None) => {}
-            }
-            if let Motion::Held { hand, in_palm } = &b.motion {
-                b.pose = palms[hand.as_str()] * in_palm;
+                (Some(hand), None) => {
+                    events.push(WorldEvent::Released {
+                        object: b.name.clone(),
+                        hand,
+                    });
+                    b.fall_speed = Some(0.0);
+                }
+                _ => {}
             }
         }
         Ok(events)
@@ -430,7 +460,7 @@ impl World {
         }
         let mut events = Vec::new();
         for i in 0..self.bodies.len() {
-            let Motion::Falling { speed } = self.bodies[i].motion else {
+            let Some(speed) = self.bodies[i].fall_speed else {
                 continue;
             };
             let Some(shape) = self.bodies[i].shape.clone() else {
@@ -440,14 +470,14 @@ impl World {
                 .bodies
                 .iter()
                 .enumerate()
-                .filter(|(j, o)| *j != i && o.motion == Motion::Resting)
-                .filter_map(|(j, o)| o.shape.clone().map(|s| (j, s, o.pose)))
+                .filter(|(j, o)| *j != i && o.is_resting())
+                .filter_map(|(j, o)| o.shape.clone().map(|s| (j, s, *o.pose())))
                 .collect();
             let supports: Vec<Support> = others
                 .iter()
                 .map(|(_, s, p)| Support { shape: s, pose: p })
                 .collect();
-            let pose = self.bodies[i].pose;
+            let pose = *self.bodies[i].pose();
             let drop = fall::drop_distance(&shape, &pose, &supports, self.options.floor_z);
             let (travel, speed) = match self.options.fall {
                 FallModel::Gravity(g) => (speed * dt + 0.5 * g * dt * dt, speed + g * dt),
@@ -456,16 +486,16 @@ impl World {
             let on = drop.support.map(|k| self.bodies[others[k].0].name.clone());
             let b = &mut self.bodies[i];
             if travel >= drop.distance {
-                b.pose = fall::lowered(&pose, drop.distance);
-                b.motion = Motion::Resting;
+                b.place.pose = fall::lowered(&pose, drop.distance);
+                b.fall_speed = None;
                 events.push(WorldEvent::Landed {
                     object: b.name.clone(),
                     on,
-                    z: b.pose.translation.vector.z,
+                    z: b.place.pose.translation.vector.z,
                 });
             } else {
-                b.pose = fall::lowered(&pose, travel);
-                b.motion = Motion::Falling { speed };
+                b.place.pose = fall::lowered(&pose, travel);
+                b.fall_speed = Some(speed);
             }
         }
         Ok(events)
@@ -595,7 +625,7 @@ impl Mocap {
             .bodies
             .iter()
             .map(|b| {
-                let mut pose = b.pose;
+                let mut pose = *b.pose();
                 if std > 0.0 {
                     let n =
                         Vector3::new(gaussian(&mut rng), gaussian(&mut rng), gaussian(&mut rng));
@@ -621,383 +651,4 @@ fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The trash-can scene of the paper's section IV-B (as `planner/scenes/trash_can.toml`
-    /// had it; fixed here so that the known answers below stay put).
-    const TRASH_CAN: &str = r#"
-[[bodies]]
-name = "hrp2"
-kind = "robot_base"
-model = "hrp2"
-position = [0.0, 0.0, 0.0]
-orientation = [1.0, 0.0, 0.0, 0.0]
-
-[[bodies]]
-name = "table"
-kind = "table"
-model = "table"
-position = [0.65, 0.0, 0.0]
-orientation = [1.0, 0.0, 0.0, 0.0]
-
-[[bodies]]
-name = "object1"
-kind = "target_object"
-model = "object1"
-position = [0.42, -0.12, 0.7]
-orientation = [0.9659258262890683, 0.0, 0.0, 0.25881904510252074]
-
-[[bodies]]
-name = "object2"
-kind = "target_object"
-model = "object2"
-position = [0.40, 0.10, 0.7]
-orientation = [1.0, 0.0, 0.0, 0.0]
-
-[[bodies]]
-name = "box"
-kind = "obstacle"
-model = "obstacle_box_medium"
-position = [0.55, -0.08, 0.7]
-orientation = [0.9238795325112867, 0.0, 0.0, 0.3826834323650898]
-
-[[bodies]]
-name = "cylinder"
-kind = "obstacle"
-model = "obstacle_cylinder_medium"
-position = [0.50, 0.22, 0.7]
-orientation = [1.0, 0.0, 0.0, 0.0]
-
-[[bodies]]
-name = "trash_can"
-kind = "container"
-model = "trash_can"
-position = [0.55, -0.35, 0.7]
-orientation = [1.0, 0.0, 0.0, 0.0]
-"#;
-
-    fn trash_can_world(fall: FallModel) -> World {
-        World::from_scene(
-            &Scene::from_toml(TRASH_CAN).unwrap(),
-            WorldOptions {
-                fall,
-                ..Default::default()
-            },
-        )
-        .unwrap()
-    }
-
-    fn z(world: &World, name: &str) -> f64 {
-        world.body(name).unwrap().pose.translation.vector.z
-    }
-
-    /// Steps at 100 Hz until nothing falls (at most `max_s` seconds); the events and the
-    /// time it took.
-    fn settle(world: &mut World, max_s: f64) -> (Vec<WorldEvent>, f64) {
-        let mut events = Vec::new();
-        let mut t = 0.0;
-        while world.is_falling() && t < max_s {
-            events.extend(world.step(0.01).unwrap());
-            t += 0.01;
-        }
-        (events, t)
-    }
-
-    fn state(joints: &[(&str, f64)], hands: &[(&str, &str)]) -> RobotStateInput {
-        RobotStateInput {
-            robot: "hrp2".into(),
-            joint_names: joints.iter().map(|(n, _)| n.to_string()).collect(),
-            positions: joints.iter().map(|(_, v)| *v).collect(),
-            hand_names: hands.iter().map(|(h, _)| h.to_string()).collect(),
-            held_objects: hands.iter().map(|(_, o)| o.to_string()).collect(),
-        }
-    }
-
-    fn close(a: &Pose, b: &Pose, tol: f64) -> bool {
-        (a.translation.vector - b.translation.vector).norm() < tol
-            && a.rotation.angle_to(&b.rotation) < tol
-    }
-
-    #[test]
-    fn loads_every_body_of_the_scenario() {
-        let w = trash_can_world(FallModel::default());
-        assert_eq!(w.bodies().len(), 7);
-        assert_eq!(w.robot().unwrap().name(), "hrp2");
-        assert!(w.body("hrp2").unwrap().shape().is_none());
-        assert!(w.body("trash_can").unwrap().shape().is_some());
-        assert!(!w.is_falling());
-    }
-
-    #[test]
-    fn released_10_cm_above_the_table_it_lands_on_the_top() {
-        let mut w = trash_can_world(FallModel::default());
-        // Object 1's frame is on its underside; the table top is at z = 0.70.
-        let mut p = w.body("object1").unwrap().pose;
-        p.translation.vector = Vector3::new(0.75, 0.35, 0.80);
-        w.set_pose("object1", p).unwrap();
-        w.drop_body("object1").unwrap();
-        let (events, t) = settle(&mut w, 5.0);
-        assert!(
-            (z(&w, "object1") - 0.70).abs() < 1e-3,
-            "{}",
-            z(&w, "object1")
-        );
-        // Free fall of 0.1 m takes sqrt(2 · 0.1 / 9.81) = 0.143 s.
-        assert!((0.13..0.17).contains(&t), "{t}");
-        assert!(matches!(
-            &events[..],
-            [WorldEvent::Landed { object, on: Some(on), .. }] if object == "object1" && on == "table"
-        ));
-        // Its orientation did not change, nor did its x, y.
-        let q0 = trash_can_world(FallModel::default())
-            .body("object1")
-            .unwrap()
-            .pose;
-        let now = w.body("object1").unwrap().pose;
-        assert!(now.rotation.angle_to(&q0.rotation) < 1e-12);
-        assert_eq!(now.translation.vector.x, 0.75);
-    }
-
-    #[test]
-    fn released_over_the_trash_can_it_lands_on_the_can_floor() {
-        for fall in [FallModel::default(), FallModel::Instant] {
-            let mut w = trash_can_world(fall);
-            // The can stands on the table at (0.55, -0.35, 0.70): open top at 1.10, floor
-            // (1 cm) top at 0.71.
-            w.set_pose("object2", Pose::translation(0.55, -0.35, 1.2))
-                .unwrap();
-            w.drop_body("object2").unwrap();
-            let (events, _) = settle(&mut w, 5.0);
-            assert!(
-                (z(&w, "object2") - 0.71).abs() < 1e-3,
-                "{}",
-                z(&w, "object2")
-            );
-            assert!(matches!(
-                &events[..],
-                [WorldEvent::Landed { on: Some(on), .. }] if on == "trash_can"
-            ));
-        }
-        // With nothing below, it stops on the floor.
-        let mut w = trash_can_world(FallModel::Instant);
-        w.set_pose("object2", Pose::translation(3.0, 0.0, 1.0))
-            .unwrap();
-        w.drop_body("object2").unwrap();
-        let events = w.step(0.0).unwrap();
-        assert!(z(&w, "object2").abs() < 1e-9);
-        assert!(matches!(&events[..], [WorldEvent::Landed { on: None, .. }]));
-    }
-
-    #[test]
-    fn a_held_object_keeps_its_offset_to_the_moving_palm_and_falls_when_released() {
-        let mut w = trash_can_world(FallModel::default());
-        let start = w.body("object1").unwrap().pose;
-        let e = w
-            .apply_robot_state(&state(&[("r_elbow", -0.6)], &[("right_hand", "object1")]))
-            .unwrap();
-        assert_eq!(
-            e,
-            vec![WorldEvent::Grasped {
-                object: "object1".into(),
-                hand: "right".into()
-            }]
-        );
-        // Taking it does not move it.
-        assert!(close(&w.body("object1").unwrap().pose, &start, 1e-12));
-        let offset = w.palm_pose("right").unwrap().inverse() * start;
-        let mut palm_moved = 0.0;
-        for k in 1..=20 {
-            let a = k as f64 * 0.05;
-            let before = w.palm_pose("right").unwrap();
-            w.apply_robot_state(&state(
-                &[
-                    ("r_elbow", -0.6 - a),
-                    ("r_shoulder_pitch", -a),
-                    ("r_wrist_yaw", a),
-                    ("chest_yaw", 0.2 * a),
-                ],
-                &[("right_hand", "object1"), ("left_hand", "")],
-            ))
-            .unwrap();
-            let palm = w.palm_pose("right").unwrap();
-            palm_moved += (palm.translation.vector - before.translation.vector).norm();
-            let obj = w.body("object1").unwrap().pose;
-            assert!(close(&(palm.inverse() * obj), &offset, 1e-9));
-            assert!(matches!(
-                w.body("object1").unwrap().motion(),
-                Motion::Held { .. }
-            ));
-        }
-        assert!(palm_moved > 0.2, "{palm_moved}");
-        // The other bodies did not move.
-        let fresh = trash_can_world(FallModel::default());
-        assert!(close(
-            &w.body("object2").unwrap().pose,
-            &fresh.body("object2").unwrap().pose,
-            1e-15
-        ));
-        // Released: it falls.
-        let held_at = w.body("object1").unwrap().pose;
-        let e = w
-            .apply_robot_state(&state(&[], &[("right_hand", "")]))
-            .unwrap();
-        assert!(matches!(&e[..], [WorldEvent::Released { .. }]));
-        assert!(w.is_falling());
-        w.step(0.05).unwrap();
-        let after = w.body("object1").unwrap().pose;
-        assert!(after.translation.vector.z < held_at.translation.vector.z);
-        assert_eq!(after.translation.vector.x, held_at.translation.vector.x);
-    }
-
-    #[test]
-    fn hand_over_reanchors_to_the_new_hand() {
-        let mut w = trash_can_world(FallModel::default());
-        w.apply_robot_state(&state(&[], &[("right", "object2")]))
-            .unwrap();
-        let e = w
-            .apply_robot_state(&state(&[], &[("right", "object2"), ("left", "object2")]))
-            .unwrap();
-        assert!(e.is_empty(), "{e:?}");
-        let e = w
-            .apply_robot_state(&state(&[], &[("right", ""), ("left", "object2")]))
-            .unwrap();
-        assert_eq!(
-            e,
-            vec![WorldEvent::HandedOver {
-                object: "object2".into(),
-                from: "right".into(),
-                to: "left".into()
-            }]
-        );
-        let offset = w.palm_pose("left").unwrap().inverse() * w.body("object2").unwrap().pose;
-        w.apply_robot_state(&state(&[("l_elbow", -1.0)], &[("left", "object2")]))
-            .unwrap();
-        let now = w.palm_pose("left").unwrap().inverse() * w.body("object2").unwrap().pose;
-        assert!(close(&now, &offset, 1e-9));
-    }
-
-    #[test]
-    fn bad_states_are_errors_and_change_nothing() {
-        let mut w = trash_can_world(FallModel::default());
-        let q0 = w.joint_positions().unwrap().to_vec();
-        let cases = [
-            state(&[("no_such_joint", 0.1)], &[]),
-            state(&[("r_elbow", f64::NAN)], &[]),
-            state(&[("r_elbow", f64::INFINITY)], &[]),
-            state(&[("r_elbow", 0.1)], &[("tentacle", "object1")]),
-            state(&[("r_elbow", 0.1)], &[("right", "object9")]),
-            state(&[("r_elbow", 0.1)], &[("right", "hrp2")]),
-            RobotStateInput {
-                robot: "puma560_barrett".into(),
-                ..state(&[("r_elbow", 0.1)], &[])
-            },
-            RobotStateInput {
-                positions: vec![],
-                ..state(&[("r_elbow", 0.1)], &[])
-            },
-            RobotStateInput {
-                held_objects: vec![],
-                ..state(&[], &[("right", "object1")])
-            },
-        ];
-        for c in &cases {
-            assert!(w.apply_robot_state(c).is_err(), "{c:?}");
-            assert_eq!(w.joint_positions().unwrap(), &q0[..]);
-            assert_eq!(w.body("object1").unwrap().motion(), &Motion::Resting);
-        }
-        // A fixed joint of the model is not an actuated joint either.
-        assert!(matches!(
-            w.apply_robot_state(&state(&[("waist_fixed", 0.0)], &[])),
-            Err(Error::UnknownJoint { .. })
-        ));
-        assert!(w.step(f64::NAN).is_err());
-    }
-
-    #[test]
-    fn noise_repeats_with_its_seed_and_has_the_requested_std() {
-        let w = trash_can_world(FallModel::default());
-        let opts = MocapOptions {
-            noise_std: 0.01,
-            drop_probability: 0.0,
-            seed: 42,
-        };
-        let a = Mocap::new(opts).unwrap();
-        let b = Mocap::new(opts).unwrap();
-        let other = Mocap::new(MocapOptions { seed: 43, ..opts }).unwrap();
-        assert_eq!(a.capture(&w, 17), b.capture(&w, 17));
-        assert_ne!(a.capture(&w, 17), other.capture(&w, 17));
-        assert_ne!(a.capture(&w, 17), a.capture(&w, 18));
-        let (mut n, mut sum, mut sq) = (0.0, 0.0, 0.0);
-        for seq in 0..2000 {
-            let f = a.capture(&w, seq).unwrap();
-            assert_eq!(f.seq, seq);
-            for (fb, wb) in f.bodies.iter().zip(w.bodies()) {
-                assert_eq!(fb.pose.rotation, wb.pose.rotation);
-                let d = fb.pose.translation.vector - wb.pose.translation.vector;
-                for k in 0..3 {
-                    n += 1.0;
-                    sum += d[k];
-                    sq += d[k] * d[k];
-                }
-            }
-        }
-        let mean = sum / n;
-        let std = (sq / n - mean * mean).sqrt();
-        assert!(mean.abs() < 0.0005, "mean {mean}");
-        assert!((std - 0.01).abs() < 0.0005, "std {std}");
-        // No noise: exact poses.
-        let exact = Mocap::new(MocapOptions::default()).unwrap();
-        let f = exact.capture(&w, 3).unwrap();
-        for (fb, wb) in f.bodies.iter().zip(w.bodies()) {
-            assert_eq!(fb.pose, wb.pose);
-            assert_eq!(fb.name, wb.name);
-            assert_eq!(fb.kind, wb.kind);
-        }
-    }
-
-    #[test]
-    fn frames_are_dropped_with_the_requested_probability() {
-        let w = trash_can_world(FallModel::default());
-        let m = Mocap::new(MocapOptions {
-            noise_std: 0.0,
-            drop_probability: 0.2,
-            seed: 7,
-        })
-        .unwrap();
-        let dropped = (0..5000).filter(|&s| m.capture(&w, s).is_none()).count();
-        assert!((850..1150).contains(&dropped), "{dropped}");
-        assert_eq!(
-            (0..5000).filter(|&s| m.is_dropped(s)).count(),
-            dropped,
-            "is_dropped agrees with capture"
-        );
-        // The drops do not depend on the noise.
-        let noisy = Mocap::new(MocapOptions {
-            noise_std: 0.05,
-            ..*m.options()
-        })
-        .unwrap();
-        assert!((0..500).all(|s| m.is_dropped(s) == noisy.is_dropped(s)));
-        let none = Mocap::new(MocapOptions::default()).unwrap();
-        assert!((0..1000).all(|s| none.capture(&w, s).is_some()));
-        let all = Mocap::new(MocapOptions {
-            drop_probability: 1.0,
-            ..Default::default()
-        })
-        .unwrap();
-        assert!((0..1000).all(|s| all.capture(&w, s).is_none()));
-        for bad in [-0.1, 1.5, f64::NAN] {
-            assert!(Mocap::new(MocapOptions {
-                drop_probability: bad,
-                ..Default::default()
-            })
-            .is_err());
-        }
-        assert!(Mocap::new(MocapOptions {
-            noise_std: -1.0,
-            ..Default::default()
-        })
-        .is_err());
-    }
-}
+mod tests;

@@ -1,12 +1,14 @@
 //! Helpers for the cross-process tests in `tests/tests/`: private network namespaces with
-//! loopback multicast, paths to the workspace's binaries and scripts, and child processes
-//! that are killed when a test ends.
+//! loopback multicast, paths to the workspace's binaries and scripts, commands run to their
+//! end and checked ([`run_ok`], [`run_fails`], [`command_ok`], [`command_fails`]), and child
+//! processes that are killed when a test ends.
 //!
 //! Every LCM exchange of the test suite runs inside a namespace made here, so that no
 //! multicast leaves the machine (see `docs/architecture.md`).
 
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output};
+use std::process::{Child, Command, ExitStatus, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The root of the workspace.
@@ -28,7 +30,8 @@ pub struct Netns {
 
 static NEXT_NETNS: AtomicUsize = AtomicUsize::new(0);
 
-fn run_ok(cmd: &mut Command) -> Result<Output, String> {
+/// Runs `cmd` to its end; an error naming it, with its stderr, when it fails.
+fn run_checked(cmd: &mut Command) -> Result<Output, String> {
     let out = cmd.output().map_err(|e| format!("{cmd:?}: {e}"))?;
     if !out.status.success() {
         return Err(format!(
@@ -48,7 +51,7 @@ impl Netns {
     pub fn new(tag: &str) -> Result<Netns, String> {
         let n = NEXT_NETNS.fetch_add(1, Ordering::SeqCst);
         let name = format!("gp-{tag}-{}-{n}", std::process::id());
-        run_ok(Command::new("ip").args(["netns", "add", &name])).map_err(|e| {
+        run_checked(Command::new("ip").args(["netns", "add", &name])).map_err(|e| {
             format!("cannot create a network namespace (the tests need root and iproute2): {e}")
         })?;
         let ns = Netns { name };
@@ -65,7 +68,7 @@ impl Netns {
 
     /// Runs `ip ARGS…` inside the namespace.
     pub fn ip(&self, args: &[&str]) -> Result<Output, String> {
-        run_ok(
+        run_checked(
             Command::new("ip")
                 .args(["netns", "exec", &self.name, "ip"])
                 .args(args),
@@ -117,6 +120,98 @@ pub fn workspace_bin(name: &str) -> PathBuf {
         .and_then(Path::parent)
         .expect("test binary lives in target/<profile>/deps");
     profile_dir.join(name)
+}
+
+/// What a command that ran to its end printed, as text (bytes that are not UTF-8 replaced).
+#[derive(Debug, Clone)]
+pub struct Ran {
+    /// How it ended.
+    pub status: ExitStatus,
+    /// Its standard output.
+    pub stdout: String,
+    /// Its standard error.
+    pub stderr: String,
+}
+
+impl Ran {
+    fn of(out: Output) -> Ran {
+        Ran {
+            status: out.status,
+            stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+            stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        }
+    }
+
+    /// The panic message for `what`, which `went` (ended in a way the test did not expect).
+    fn report(&self, what: &str, went: &str) -> String {
+        format!(
+            "{what} {went} ({}):\n--- stdout\n{}\n--- stderr\n{}",
+            self.status, self.stdout, self.stderr
+        )
+    }
+}
+
+/// Checks that the command `what` (as the panic message names it), which ended with `out`,
+/// succeeded: what it printed. Panics with its status, stdout and stderr otherwise. For
+/// commands run some other way than [`command_ok`] (stdin fed, a time limit).
+pub fn expect_success(what: &str, out: Output) -> Ran {
+    let ran = Ran::of(out);
+    assert!(ran.status.success(), "{}", ran.report(what, "failed"));
+    ran
+}
+
+/// Checks that the command `what`, which ended with `out`, failed (a status other than
+/// success): what it printed. Panics with its status, stdout and stderr otherwise.
+pub fn expect_failure(what: &str, out: Output) -> Ran {
+    let ran = Ran::of(out);
+    assert!(
+        !ran.status.success(),
+        "{}",
+        ran.report(what, "succeeded but should have failed")
+    );
+    ran
+}
+
+/// Runs `cmd` to its end (stdin closed, stdout and stderr captured).
+fn output_of(cmd: &mut Command) -> (String, Output) {
+    let what = format!("{cmd:?}");
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {what}: {e}"));
+    (what, out)
+}
+
+/// Runs `cmd` to its end (stdin closed, stdout and stderr captured) and checks that it
+/// succeeded: what it printed. Panics, naming the command, if it cannot start or fails (with
+/// its status, stdout and stderr).
+pub fn command_ok(cmd: &mut Command) -> Ran {
+    let (what, out) = output_of(cmd);
+    expect_success(&what, out)
+}
+
+/// Runs `cmd` to its end (stdin closed, stdout and stderr captured) and checks that it failed:
+/// what it printed. Panics, naming the command, if it cannot start or succeeds.
+pub fn command_fails(cmd: &mut Command) -> Ran {
+    let (what, out) = output_of(cmd);
+    expect_failure(&what, out)
+}
+
+/// Runs `program ARGS…` to its end and checks that it succeeded: its stdout (see
+/// [`command_ok`]).
+pub fn run_ok(
+    program: impl AsRef<OsStr>,
+    args: impl IntoIterator<Item = impl AsRef<OsStr>>,
+) -> String {
+    command_ok(Command::new(program).args(args)).stdout
+}
+
+/// Runs `program ARGS…` to its end and checks that it failed: its stderr, for the test to
+/// look for its message in (see [`command_fails`]).
+pub fn run_fails(
+    program: impl AsRef<OsStr>,
+    args: impl IntoIterator<Item = impl AsRef<OsStr>>,
+) -> String {
+    command_fails(Command::new(program).args(args)).stderr
 }
 
 /// The test-only LCM types of `tests/lcm/*.lcm`: every construct of the language.

@@ -5,7 +5,7 @@
 
 use std::process::Command;
 
-use integration_tests::{built_bin, workspace_root};
+use integration_tests::{built_bin, command_ok, workspace_root};
 use serde_json::Value;
 
 /// One demo at a time: each runs three processes and a logger on two cores.
@@ -20,19 +20,14 @@ fn run_demo(demo: &str, scenario: &str) -> Vec<Value> {
     for b in ["executor", "sim_bridge", "lcmtool"] {
         built_bin(b);
     }
-    let run = Command::new(workspace_root().join("scripts/demo"))
-        .args([demo, "--scenario", scenario, "--out"])
-        .arg(out.path())
-        .env("DEMO_BIN_DIR", &bin_dir)
-        .current_dir(workspace_root())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(
-        run.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let stdout = command_ok(
+        Command::new(workspace_root().join("scripts/demo"))
+            .args([demo, "--scenario", scenario, "--out"])
+            .arg(out.path())
+            .env("DEMO_BIN_DIR", &bin_dir)
+            .current_dir(workspace_root()),
+    )
+    .stdout;
     assert!(
         stdout.contains(&format!("{demo} demo: SUCCESS")),
         "{stdout}"

@@ -8,11 +8,13 @@
 //! with `EXECUTOR_TEST_PEER` set), so that the peer can publish any bytes and decode every
 //! message with the Rust types.
 
-use std::process::{Output, Stdio};
+use std::process::Stdio;
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
-use integration_tests::{built_bin, lines_of, wait_for_line, KillOnDrop, Netns, TEST_LCM_URL};
+use integration_tests::{
+    built_bin, command_ok, lines_of, wait_for_line, KillOnDrop, Netns, Ran, TEST_LCM_URL,
+};
 use lcm::Message;
 use lcmtypes::channels;
 use lcmtypes::grasp::{ExecutorStatus, JointTrajectory, Plan, PlanStep, RobotState, StopRequest};
@@ -51,28 +53,25 @@ fn start_executor(tag: &str, args: &[&str]) -> Executor {
 
 impl Executor {
     /// Runs the peer test `name` inside the namespace and checks that it passed.
-    fn run_peer(&self, name: &str) -> Output {
-        let out = self
-            .ns
-            .command(std::env::current_exe().unwrap())
-            .args([
-                name,
-                "--exact",
-                "--ignored",
-                "--nocapture",
-                "--test-threads",
-                "1",
-            ])
-            .env(PEER_ENV, "1")
-            .output()
-            .unwrap();
-        let stdout = String::from_utf8_lossy(&out.stdout);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        println!("peer {name}:\n{stdout}\n{stderr}");
-        assert!(out.status.success(), "peer {name} failed");
+    fn run_peer(&self, name: &str) -> Ran {
+        let out = command_ok(
+            self.ns
+                .command(std::env::current_exe().unwrap())
+                .args([
+                    name,
+                    "--exact",
+                    "--ignored",
+                    "--nocapture",
+                    "--test-threads",
+                    "1",
+                ])
+                .env(PEER_ENV, "1"),
+        );
+        println!("peer {name}:\n{}\n{}", out.stdout, out.stderr);
         assert!(
-            stdout.contains("1 passed"),
-            "peer {name} did not run: {stdout}"
+            out.stdout.contains("1 passed"),
+            "peer {name} did not run: {}",
+            out.stdout
         );
         out
     }
@@ -91,8 +90,8 @@ impl Executor {
 fn executor_publishes_state_and_status_at_their_rates() {
     let mut ex = start_executor("exec-rates", &[]);
     let out = ex.run_peer("peer_rates");
-    let text = String::from_utf8_lossy(&out.stdout);
-    let line = text
+    let line = out
+        .stdout
         .lines()
         .find(|l| l.contains("jitter p99"))
         .unwrap_or("no jitter line");

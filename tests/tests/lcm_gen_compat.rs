@@ -8,7 +8,7 @@ use std::process::{Command, Stdio};
 
 use integration_tests::samples::{json_close, sample, type_set};
 use integration_tests::{
-    all_type_infos, lcm_gen_python, peer_script, pypi_lcm_gen, python, DEBIAN_LCM_GEN,
+    all_type_infos, command_ok, lcm_gen_python, peer_script, pypi_lcm_gen, python, DEBIAN_LCM_GEN,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -17,25 +17,19 @@ use serde_json::{json, Value};
 fn python_fingerprints(lcm_gen: &str) -> BTreeMap<String, u64> {
     let dir = tempfile::tempdir().unwrap();
     lcm_gen_python(lcm_gen, dir.path()).unwrap();
-    let out = Command::new(python())
-        .arg(peer_script("lcm_python_peer.py"))
-        .arg(dir.path())
-        .arg("fingerprints")
-        .output()
-        .expect("python3 runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let (name, fp) = l.split_once(' ').unwrap();
-            (name.to_string(), u64::from_str_radix(&fp[2..], 16).unwrap())
-        })
-        .collect()
+    command_ok(
+        Command::new(python())
+            .arg(peer_script("lcm_python_peer.py"))
+            .arg(dir.path())
+            .arg("fingerprints"),
+    )
+    .stdout
+    .lines()
+    .map(|l| {
+        let (name, fp) = l.split_once(' ').unwrap();
+        (name.to_string(), u64::from_str_radix(&fp[2..], 16).unwrap())
+    })
+    .collect()
 }
 
 fn rust_fingerprints() -> BTreeMap<String, u64> {

@@ -30,7 +30,9 @@ use std::process::{Child, Command, Output, Stdio};
 use std::thread;
 use std::time::{Duration, Instant};
 
-use integration_tests::{pypi_lcm_gen, python, workspace_root, KillOnDrop, Netns, TEST_LCM_URL};
+use integration_tests::{
+    expect_success, pypi_lcm_gen, python, workspace_root, KillOnDrop, Netns, Ran, TEST_LCM_URL,
+};
 use serde_json::Value;
 
 /// Screen of the virtual display: lcm-spy's main window (800×600) and a viewer beside it.
@@ -97,18 +99,14 @@ fn run_bounded(cmd: &mut Command, timeout: Duration) -> Result<Output, String> {
     })
 }
 
-/// [`run_bounded`], and the command must succeed; panics with its output otherwise.
-fn run_ok(cmd: &mut Command, timeout: Duration) -> Output {
+/// [`run_bounded`], and the command must succeed: what it printed; panics with its output
+/// otherwise.
+fn run_ok_within(cmd: &mut Command, timeout: Duration) -> Ran {
     let what = format!("{cmd:?}");
-    let out = run_bounded(cmd, timeout).unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        out.status.success(),
-        "{what} failed ({}):\n--- stdout\n{}\n--- stderr\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+    expect_success(
+        &what,
+        run_bounded(cmd, timeout).unwrap_or_else(|e| panic!("{e}")),
+    )
 }
 
 /// Polls `probe` every 100 ms until it gives a value; panics after `timeout` with `what` and
@@ -371,7 +369,7 @@ fn build_probe(dir: &Path) -> PathBuf {
     let src = workspace_root().join("tests/peers/SpyProbe.java");
     let classes = dir.join("probe-classes");
     std::fs::create_dir_all(&classes).unwrap();
-    run_ok(
+    run_ok_within(
         Command::new("javac")
             .args(["-nowarn", "--release", "17", "-d"])
             .arg(&classes)
@@ -381,7 +379,7 @@ fn build_probe(dir: &Path) -> PathBuf {
     let manifest = dir.join("probe-manifest.txt");
     std::fs::write(&manifest, "Premain-Class: SpyProbe\n").unwrap();
     let jar = dir.join("spyprobe.jar");
-    run_ok(
+    run_ok_within(
         Command::new("jar")
             .arg("cfm")
             .arg(&jar)
@@ -577,7 +575,7 @@ fn x_windows(display: &str, name: &str) -> Vec<String> {
 }
 
 fn xdotool(display: &str, args: &[&str]) {
-    run_ok(
+    run_ok_within(
         Command::new("xdotool").args(args).env("DISPLAY", display),
         Duration::from_secs(10),
     );
@@ -587,11 +585,11 @@ fn xdotool(display: &str, args: &[&str]) {
 /// viewer a mostly light background with dark text on it (a blank or black capture fails).
 fn check_screenshot(path: &Path) {
     let measure = |args: &[&str]| -> String {
-        let out = run_ok(
+        let out = run_ok_within(
             Command::new("convert").arg(path).args(args).arg("info:"),
             Duration::from_secs(60),
         );
-        String::from_utf8_lossy(&out.stdout).trim().to_string()
+        out.stdout.trim().to_string()
     };
     assert_eq!(
         measure(&["-format", "%w %h"]),
@@ -638,7 +636,7 @@ fn lcm_spy_decodes_our_messages() {
 
     // The Java types, built now so that lcm-spy's start below is quick (the launcher would
     // build them too).
-    run_ok(
+    run_ok_within(
         &mut Command::new(root.join("scripts/build-java-types")),
         Duration::from_secs(300),
     );
@@ -662,9 +660,9 @@ fn lcm_spy_decodes_our_messages() {
             gen.arg(p);
         }
     }
-    run_ok(&mut gen, Duration::from_secs(60));
+    run_ok_within(&mut gen, Duration::from_secs(60));
     let publisher = root.join("tests/peers/publish_samples.py");
-    let described = run_ok(
+    let described = run_ok_within(
         Command::new(python())
             .arg(&publisher)
             .arg("--describe")
@@ -673,7 +671,7 @@ fn lcm_spy_decodes_our_messages() {
         Duration::from_secs(60),
     );
     let expected: serde_json::Map<String, Value> =
-        serde_json::from_slice(&described.stdout).expect("--describe prints JSON");
+        serde_json::from_str(&described.stdout).expect("--describe prints JSON");
     assert!(
         expected.len() >= 6,
         "the peer publishes {} channels",
@@ -896,7 +894,7 @@ fn lcm_spy_decodes_our_messages() {
     thread::sleep(Duration::from_millis(1500));
 
     let shot = tmp.join("lcm-spy.png");
-    run_ok(
+    run_ok_within(
         Command::new("import")
             .args(["-display", &x.display, "-window", "root"])
             .arg(&shot),
@@ -922,8 +920,8 @@ fn lcm_spy_decodes_our_messages() {
 #[test]
 fn lcm_spy_launcher_options() {
     let script = workspace_root().join("scripts/lcm-spy");
-    let help = run_ok(Command::new(&script).arg("--help"), Duration::from_secs(30));
-    let text = String::from_utf8_lossy(&help.stdout);
+    let help = run_ok_within(Command::new(&script).arg("--help"), Duration::from_secs(30));
+    let text = help.stdout;
     assert!(
         text.contains("--lcm-url"),
         "--help does not mention --lcm-url:\n{text}"
@@ -932,7 +930,7 @@ fn lcm_spy_launcher_options() {
     // The java command: our jar first, lcm.jar, jchart2d.jar; the URL from LCM_DEFAULT_URL
     // unless --lcm-url gives one.
     let print = |args: &[&str]| {
-        let out = run_ok(
+        let out = run_ok_within(
             Command::new(&script)
                 .arg("--print-command")
                 .args(args)
@@ -942,7 +940,7 @@ fn lcm_spy_launcher_options() {
                 .current_dir("/"),
             Duration::from_secs(300),
         );
-        String::from_utf8_lossy(&out.stdout).trim().to_string()
+        out.stdout.trim().to_string()
     };
     let cmd = print(&[]);
     let jar = workspace_root().join("build/java/lcmtypes.jar");
@@ -991,7 +989,7 @@ fn build_java_types_is_idempotent() {
     let root = workspace_root();
     let script = root.join("scripts/build-java-types");
     // From another directory: paths are the repository's, not the caller's.
-    run_ok(
+    run_ok_within(
         Command::new(&script).current_dir("/"),
         Duration::from_secs(300),
     );
@@ -1000,22 +998,22 @@ fn build_java_types_is_idempotent() {
         .expect("lcmtypes.jar")
         .modified()
         .unwrap();
-    let again = run_ok(
+    let again = run_ok_within(
         Command::new(&script).current_dir("/"),
         Duration::from_secs(60),
     );
     let after = std::fs::metadata(&jar).unwrap().modified().unwrap();
     assert_eq!(before, after, "a second build-java-types rewrote the jar");
     assert!(
-        String::from_utf8_lossy(&again.stderr).contains("up to date"),
+        again.stderr.contains("up to date"),
         "a second build-java-types should report up to date: {}",
-        String::from_utf8_lossy(&again.stderr)
+        again.stderr
     );
-    let list = run_ok(
+    let list = run_ok_within(
         Command::new("jar").arg("tf").arg(&jar),
         Duration::from_secs(60),
     );
-    let list = String::from_utf8_lossy(&list.stdout);
+    let list = list.stdout;
     for e in std::fs::read_dir(root.join("lcmtypes/lcm")).unwrap() {
         let p = e.unwrap().path();
         if p.extension() != Some(std::ffi::OsStr::new("lcm")) {

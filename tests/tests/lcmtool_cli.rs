@@ -1,29 +1,37 @@
 //! `lcmtool` at a terminal: what it prints, and clear errors with a non-zero exit on bad input.
 
 use std::io::Write;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
-use integration_tests::built_bin;
+use integration_tests::{built_bin, command_fails, expect_failure, run_ok, Ran};
 use lcm::Message;
 
-fn lcmtool(args: &[&str]) -> Output {
-    Command::new(built_bin("lcmtool"))
-        .args(args)
-        .output()
-        .unwrap()
+/// `lcmtool ARGS…`, which must succeed: its stdout.
+fn lcmtool(args: &[&str]) -> String {
+    run_ok(built_bin("lcmtool"), args)
 }
 
-fn fails_with(out: &Output, needle: &str) {
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "succeeded; stderr: {err}");
-    assert!(err.contains(needle), "stderr lacks {needle:?}: {err}");
+/// `lcmtool ARGS…`, which must fail with `needle` in its stderr: what it printed.
+fn fails_with(args: &[&str], needle: &str) -> Ran {
+    says(
+        command_fails(Command::new(built_bin("lcmtool")).args(args)),
+        needle,
+    )
+}
+
+/// The failed command's stderr contains `needle`.
+fn says(ran: Ran, needle: &str) -> Ran {
+    assert!(
+        ran.stderr.contains(needle),
+        "stderr lacks {needle:?}: {}",
+        ran.stderr
+    );
+    ran
 }
 
 #[test]
 fn types_lists_every_type_with_its_fingerprint() {
-    let out = lcmtool(&["types"]);
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = lcmtool(&["types"]);
     assert_eq!(text.lines().count(), lcmtypes::ALL_TYPES.len());
     for t in lcmtypes::ALL_TYPES {
         assert!(text.contains(&format!("{} ", t.name)), "{}", t.name);
@@ -34,59 +42,46 @@ fn types_lists_every_type_with_its_fingerprint() {
         );
     }
     let json = lcmtool(&["types", "--json"]);
-    let first: serde_json::Value = serde_json::from_str(
-        String::from_utf8(json.stdout)
-            .unwrap()
-            .lines()
-            .next()
-            .unwrap(),
-    )
-    .unwrap();
+    let first: serde_json::Value = serde_json::from_str(json.lines().next().unwrap()).unwrap();
     assert!(first["fingerprint"].as_str().unwrap().starts_with("0x"));
 }
 
 #[test]
 fn pub_rejects_bad_input_before_sending_anything() {
     fails_with(
-        &lcmtool(&["pub", "PLAN", "grasp.nope_t", "{}"]),
+        &["pub", "PLAN", "grasp.nope_t", "{}"],
         "unknown type \"grasp.nope_t\"",
     );
+    fails_with(&["pub", "PLAN", "plan_t", "{not json"], "invalid JSON");
     fails_with(
-        &lcmtool(&["pub", "PLAN", "plan_t", "{not json"]),
-        "invalid JSON",
-    );
-    fails_with(
-        &lcmtool(&["pub", "PLAN", "plan_t", "{\"plan_idd\": 1}"]),
+        &["pub", "PLAN", "plan_t", "{\"plan_idd\": 1}"],
         "unknown field `plan_idd`",
     );
     fails_with(
-        &lcmtool(&["pub", "PLAN", "plan_t", "{\"plan_id\": \"x\"}"]),
+        &["pub", "PLAN", "plan_t", "{\"plan_id\": \"x\"}"],
         "invalid type",
     );
     fails_with(
-        &lcmtool(&["pub", "PLAN", "plan_t", "{\"num_steps\": 2}"]),
+        &["pub", "PLAN", "plan_t", "{\"num_steps\": 2}"],
         "steps: has 0 elements but its size member says 2",
     );
     fails_with(
-        &lcmtool(&["pub", "PLAN", "plan_t", "{\"num_steps\": -1}"]),
+        &["pub", "PLAN", "plan_t", "{\"num_steps\": -1}"],
         "invalid length -1",
     );
     fails_with(
-        &lcmtool(&["pub", "POSE", "pose_t", "{\"position\": [1, 2]}"]),
+        &["pub", "POSE", "pose_t", "{\"position\": [1, 2]}"],
         "invalid length 2",
     );
     fails_with(
-        &lcmtool(&["pub", "P", "plan_t", "@/nonexistent/msg.json"]),
+        &["pub", "P", "plan_t", "@/nonexistent/msg.json"],
         "/nonexistent/msg.json",
     );
 }
 
 #[test]
 fn log2json_reports_missing_and_corrupt_logs() {
-    fails_with(
-        &lcmtool(&["log2json", "/nonexistent.lcmlog"]),
-        "/nonexistent.lcmlog",
-    );
+    fails_with(&["log2json", "/nonexistent.lcmlog"], "/nonexistent.lcmlog");
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("a.lcmlog");
     let mut w = lcm::log::LogWriter::create(&log).unwrap();
@@ -97,16 +92,12 @@ fn log2json_reports_missing_and_corrupt_logs() {
     let mut bytes = std::fs::read(&log).unwrap();
     bytes.truncate(bytes.len() - 3);
     std::fs::write(&log, &bytes).unwrap();
-    let out = lcmtool(&["log2json", log.to_str().unwrap()]);
     // The complete event is printed, then the error, with its offset.
-    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 1);
-    fails_with(&out, "truncated event");
+    let out = fails_with(&["log2json", log.to_str().unwrap()], "truncated event");
+    assert_eq!(out.stdout.lines().count(), 1);
     let garbage = dir.path().join("g.lcmlog");
     std::fs::write(&garbage, b"this is not an LCM log at all, not even close").unwrap();
-    fails_with(
-        &lcmtool(&["log2json", garbage.to_str().unwrap()]),
-        "bad sync word",
-    );
+    fails_with(&["log2json", garbage.to_str().unwrap()], "bad sync word");
 }
 
 #[test]
@@ -144,7 +135,12 @@ fn json2log_names_the_bad_line() {
             .unwrap()
             .write_all(input.as_bytes())
             .unwrap();
-        let out = child.wait_with_output().unwrap();
-        fails_with(&out, needle);
+        says(
+            expect_failure(
+                &format!("lcmtool json2log of {input:?}"),
+                child.wait_with_output().unwrap(),
+            ),
+            needle,
+        );
     }
 }

@@ -276,7 +276,10 @@ fn moved_planner_plans_as_the_source_tree_makes_it_plan() {
         .unwrap();
     let in_tree = ok(&in_tree, "planner plan (in the tree)");
     json(&moved);
-    assert!(moved == in_tree, "the plans differ:\nmoved: {moved}\nin the tree: {in_tree}");
+    assert!(
+        moved == in_tree,
+        "the plans differ:\nmoved: {moved}\nin the tree: {in_tree}"
+    );
     let cache: Vec<String> = std::fs::read_dir(m.cache.join("grasp-stack"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -317,13 +320,12 @@ fn moved_processes_start_on_the_built_in_files() {
     let serving = wait_for(&lines, "planner: serving", Duration::from_secs(120))
         .unwrap_or_else(|seen| panic!("planner serve did not start:\n{}", seen.join("\n")));
     child.kill();
-    assert!(
-        serving.contains("serving hrp2 (6 grasp sets)"),
-        "{serving}"
-    );
+    assert!(serving.contains("serving hrp2 (6 grasp sets)"), "{serving}");
     let problems: Vec<String> = lines.try_iter().collect();
     assert!(
-        !problems.iter().any(|l| l.contains("cannot be used") || l.contains("no grasp set")),
+        !problems
+            .iter()
+            .any(|l| l.contains("cannot be used") || l.contains("no grasp set")),
         "{problems:?}"
     );
     assert!(
@@ -372,10 +374,20 @@ fn moved_binaries_help_names_no_checkout_path() {
         ("planner --help", &[]),
         (
             "planner serve --help",
-            &["PLANNER_CONFIG", "PLANNER_GRASPS_DIR", "PLANNER_GRASP_CACHE"],
+            &[
+                "PLANNER_CONFIG",
+                "PLANNER_GRASPS_DIR",
+                "PLANNER_GRASP_CACHE",
+            ],
         ),
-        ("planner plan --help", &["PLANNER_CONFIG", "PLANNER_GRASPS_DIR"]),
-        ("planner rank --help", &["PLANNER_CONFIG", "PLANNER_GRASPS_DIR"]),
+        (
+            "planner plan --help",
+            &["PLANNER_CONFIG", "PLANNER_GRASPS_DIR"],
+        ),
+        (
+            "planner rank --help",
+            &["PLANNER_CONFIG", "PLANNER_GRASPS_DIR"],
+        ),
         ("executor --help", &[]),
         ("executor serve --help", &[]),
         ("sim_bridge --help", &[]),
@@ -383,7 +395,10 @@ fn moved_binaries_help_names_no_checkout_path() {
     ];
     for (cmd, names) in cases {
         let help = ok(&m.run_hidden(cmd), cmd);
-        assert!(!help.contains(&root), "{cmd} shows a checkout path:\n{help}");
+        assert!(
+            !help.contains(&root),
+            "{cmd} shows a checkout path:\n{help}"
+        );
         for n in *names {
             assert!(help.contains(n), "{cmd} should name {n}:\n{help}");
         }

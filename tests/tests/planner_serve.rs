@@ -7,8 +7,8 @@ use std::process::Stdio;
 use std::time::Duration;
 
 use integration_tests::{
-    built_bin, echo_lines, lines_of, peer_script, python, wait_for_line, workspace_root,
-    KillOnDrop, Netns, TEST_LCM_URL,
+    built_bin, command_ok, echo_lines, lines_of, peer_script, python, wait_for_line,
+    workspace_root, KillOnDrop, Netns, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{Body, MocapScene, PlannerStatus, Pose, RobotState, TaskRequest};
@@ -99,17 +99,11 @@ fn hex(bytes: &[u8]) -> String {
 
 /// Publishes (channel, bytes) pairs from the Python peer inside the namespace.
 fn publish(ns: &Netns, messages: &[(&str, Vec<u8>)]) {
-    let out = ns
-        .command(python())
-        .arg(peer_script("publish_raw.py"))
-        .arg(TEST_LCM_URL)
-        .args(messages.iter().map(|(c, b)| format!("{c}={}", hex(b))))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    command_ok(
+        ns.command(python())
+            .arg(peer_script("publish_raw.py"))
+            .arg(TEST_LCM_URL)
+            .args(messages.iter().map(|(c, b)| format!("{c}={}", hex(b)))),
     );
 }
 

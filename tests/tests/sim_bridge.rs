@@ -6,64 +6,37 @@
 //! again, twice as fast with `--speed 2`, and keeps counting up when looping.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
-use integration_tests::{built_bin, lines_of, wait_for_line, KillOnDrop, Netns, TEST_LCM_URL};
+use integration_tests::{
+    built_bin, command_ok, lines_of, run_fails, run_ok, wait_for_line, workspace_root, KillOnDrop,
+    Netns, TEST_LCM_URL,
+};
 use lcm::Message;
 use lcmtypes::grasp::{Body, MocapScene, Pose, RobotState};
+use scene::Scene;
 use serde_json::{json, Value};
 
 type Lines = Receiver<String>;
 
-/// The scenario of these tests (a trash-can scene, with the can and the box out of the way
-/// of the arm moves below).
-const SCENARIO: &str = r#"
-[[bodies]]
-name = "hrp2"
-kind = "robot_base"
-model = "hrp2"
-position = [0.0, 0.0, 0.0]
-orientation = [1.0, 0.0, 0.0, 0.0]
+/// The scenario of these tests: the shipped trash-can scene (`planner/scenes/trash_can.toml`)
+/// without the cylinder, with the can and the box out of the way of the arm moves below.
+fn trash_can_scenario() -> Scene {
+    let mut scene = Scene::read(&workspace_root().join("planner/scenes/trash_can.toml")).unwrap();
+    scene.bodies.retain(|b| b.name != "cylinder");
+    for (name, position) in [
+        ("box", [0.55, 0.30, 0.7]),
+        ("trash_can", [0.55, -0.45, 0.7]),
+    ] {
+        let body = scene.bodies.iter_mut().find(|b| b.name == name).unwrap();
+        body.position = position;
+    }
+    scene
+}
 
-[[bodies]]
-name = "table"
-kind = "table"
-model = "table"
-position = [0.65, 0.0, 0.0]
-orientation = [1.0, 0.0, 0.0, 0.0]
-
-[[bodies]]
-name = "object1"
-kind = "target_object"
-model = "object1"
-position = [0.42, -0.12, 0.7]
-orientation = [0.9659258262890683, 0.0, 0.0, 0.25881904510252074]
-
-[[bodies]]
-name = "object2"
-kind = "target_object"
-model = "object2"
-position = [0.40, 0.10, 0.7]
-orientation = [1.0, 0.0, 0.0, 0.0]
-
-[[bodies]]
-name = "box"
-kind = "obstacle"
-model = "obstacle_box_medium"
-position = [0.55, 0.30, 0.7]
-orientation = [0.9238795325112867, 0.0, 0.0, 0.3826834323650898]
-
-[[bodies]]
-name = "trash_can"
-kind = "container"
-model = "trash_can"
-position = [0.55, -0.45, 0.7]
-orientation = [1.0, 0.0, 0.0, 0.0]
-"#;
-
-/// (name, kind, model) of every body of [`SCENARIO`].
+/// (name, kind, model) of every body of [`trash_can_scenario`].
 const BODIES: [(&str, i8, &str); 6] = [
     ("hrp2", Body::KIND_ROBOT_BASE, "hrp2"),
     ("table", Body::KIND_TABLE, "table"),
@@ -73,10 +46,10 @@ const BODIES: [(&str, i8, &str); 6] = [
     ("trash_can", Body::KIND_CONTAINER, "trash_can"),
 ];
 
-/// Writes [`SCENARIO`] into `dir`.
+/// Writes [`trash_can_scenario`] into `dir`.
 fn scenario(dir: &Path) -> PathBuf {
     let p = dir.join("scenario.toml");
-    std::fs::write(&p, SCENARIO).unwrap();
+    trash_can_scenario().write(&p).unwrap();
     p
 }
 
@@ -229,16 +202,11 @@ fn lowest_point(pose: &Tf) -> f64 {
 
 /// The pose of HRP2's right-hand link (root frame) at `joints`, from `robots fk`.
 fn r_hand_link(joints: &Value) -> Tf {
-    let out = Command::new(built_bin("robots"))
-        .args(["fk", "hrp2", "--joints", &joints.to_string()])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = run_ok(
+        built_bin("robots"),
+        ["fk", "hrp2", "--joints", &joints.to_string()],
     );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v: Value = serde_json::from_str(&out).unwrap();
     let l = &v["links"]["r_hand"];
     (arr(&l["position"]), arr(&l["quaternion"]))
 }
@@ -264,19 +232,17 @@ fn state_json(joints: &Value, held: &str) -> String {
 }
 
 fn publish_state(ns: &Netns, joints: &Value, held: &str) {
-    let st = ns
-        .command(built_bin("lcmtool"))
-        .args([
-            "pub",
-            "--lcm-url",
-            TEST_LCM_URL,
-            "ROBOT_STATE",
-            "robot_state_t",
-        ])
-        .arg(state_json(joints, held))
-        .status()
-        .unwrap();
-    assert!(st.success());
+    command_ok(
+        ns.command(built_bin("lcmtool"))
+            .args([
+                "pub",
+                "--lcm-url",
+                TEST_LCM_URL,
+                "ROBOT_STATE",
+                "robot_state_t",
+            ])
+            .arg(state_json(joints, held)),
+    );
 }
 
 #[test]
@@ -415,14 +381,12 @@ fn garbage_on_robot_state_is_counted_and_survived() {
 
     let (out, _echo) = echo(&ns, "MOCAP_SCENE");
     let (err, mut sim) = play(&ns, &scenario, &["--duration", "4"]);
-    let st = ns
-        .command("/usr/bin/lcm-logplayer")
-        .arg(format!("--lcm-url={TEST_LCM_URL}"))
-        .arg(&log)
-        .stdout(Stdio::null())
-        .status()
-        .expect("Debian's lcm-logplayer (liblcm-bin)");
-    assert!(st.success());
+    // Debian's lcm-logplayer (liblcm-bin).
+    command_ok(
+        ns.command("/usr/bin/lcm-logplayer")
+            .arg(format!("--lcm-url={TEST_LCM_URL}"))
+            .arg(&log),
+    );
     // Still running, still publishing, and a good state still works: object 2 is taken and
     // follows the arm.
     let object2 = pose_of(
@@ -562,12 +526,7 @@ fn replay_republishes_logged_frames_with_their_spacing_faster_with_speed_2() {
 #[test]
 fn play_and_replay_reject_bad_arguments() {
     let fails = |args: &[&str], needle: &str| {
-        let out = Command::new(built_bin("sim_bridge"))
-            .args(args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{args:?} succeeded");
+        let err = run_fails(built_bin("sim_bridge"), args);
         assert!(err.contains(needle), "{args:?}: {err}");
     };
     let dir = tempfile::tempdir().unwrap();

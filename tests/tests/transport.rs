@@ -5,7 +5,7 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use integration_tests::built_bin;
+use integration_tests::{built_bin, command_ok};
 use lcm::{Error, Lcm, Message};
 use lcmtypes::grasp::{Pose, StopRequest};
 
@@ -100,15 +100,10 @@ fn bad_urls_and_names_are_errors() {
 
 #[test]
 fn lcm_default_url_is_honoured() {
-    let out = Command::new(built_bin("lcmtool"))
-        .args(["echo", "--timeout", "0.2"])
-        .env("LCM_DEFAULT_URL", "memq://")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = command_ok(
+        Command::new(built_bin("lcmtool"))
+            .args(["echo", "--timeout", "0.2"])
+            .env("LCM_DEFAULT_URL", "memq://"),
     );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("on memq://"));
+    assert!(out.stderr.contains("on memq://"), "{}", out.stderr);
 }

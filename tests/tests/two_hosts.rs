@@ -4,21 +4,30 @@
 //! crosses back and is executed — to the end, although the planner is killed as soon as it has
 //! published it; the planner, restarted, serves the next request.
 
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use integration_tests::{built_bin, echo_lines, lines_of, wait_for_line, KillOnDrop, Netns};
+use integration_tests::{
+    built_bin, command_ok, echo_lines, lines_of, run_ok, wait_for_line, KillOnDrop, Netns,
+};
 use serde_json::Value;
 
 const URL: &str = "udpm://239.255.76.67:7667?ttl=1";
 
 fn ip(args: &[&str]) {
-    let out = Command::new("ip").args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "ip {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    run_ok("ip", args);
+}
+
+/// Publishes a task request (lcmtool's JSON) from `host`.
+fn publish_task(host: &Netns, task: &str) {
+    command_ok(host.command(built_bin("lcmtool")).args([
+        "pub",
+        "--lcm-url",
+        URL,
+        "TASK_REQUEST",
+        "task_request_t",
+        task,
+    ]));
 }
 
 /// Joins two namespaces by a veth pair with addresses and the multicast route on it.
@@ -93,19 +102,7 @@ fn planner_and_executor_on_two_hosts() {
     let mut done = false;
     while Instant::now() < deadline && !done {
         if plan_id.is_none() && last_sent.elapsed() > Duration::from_secs(5) {
-            let st = host_a
-                .command(built_bin("lcmtool"))
-                .args([
-                    "pub",
-                    "--lcm-url",
-                    URL,
-                    "TASK_REQUEST",
-                    "task_request_t",
-                    task,
-                ])
-                .status()
-                .unwrap();
-            assert!(st.success());
+            publish_task(&host_a, task);
             last_sent = Instant::now();
         }
         let Ok(line) = out.recv_timeout(Duration::from_millis(200)) else {
@@ -139,19 +136,7 @@ fn planner_and_executor_on_two_hosts() {
     let _planner = spawn(&host_a, "planner", &planner_args, "planner: serving");
     let task =
         r#"{"task_id":2,"task":1,"object":"object2","container":"trash_can","hand":"right"}"#;
-    let st = host_a
-        .command(built_bin("lcmtool"))
-        .args([
-            "pub",
-            "--lcm-url",
-            URL,
-            "TASK_REQUEST",
-            "task_request_t",
-            task,
-        ])
-        .status()
-        .unwrap();
-    assert!(st.success());
+    publish_task(&host_a, task);
     let deadline = Instant::now() + Duration::from_secs(60);
     let mut served = false;
     while Instant::now() < deadline && !served {

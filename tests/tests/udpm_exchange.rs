@@ -7,8 +7,8 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use integration_tests::{
-    built_bin, lcm_gen_python, lines_of, peer_script, pypi_lcm_gen, python, wait_for_line,
-    wait_until, KillOnDrop, Netns, TEST_LCM_URL,
+    built_bin, command_ok, lcm_gen_python, lines_of, peer_script, pypi_lcm_gen, python,
+    wait_for_line, wait_until, KillOnDrop, Netns, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{JointTrajectory, Plan, PlanStep, Pose, TaskRequest};
@@ -70,18 +70,8 @@ fn spawn_echo(ns: &Netns, lcmtool: &std::path::Path) -> (Lines, Lines, KillOnDro
 }
 
 fn log2json(lcmtool: &std::path::Path, log: &std::path::Path) -> Vec<Value> {
-    let out = Command::new(lcmtool)
-        .arg("log2json")
-        .arg(log)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout)
-        .unwrap()
+    command_ok(Command::new(lcmtool).arg("log2json").arg(log))
+        .stdout
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect()
@@ -144,19 +134,14 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
     // 3: a plan from the Python peer, 4: a message of a type nobody knows.
     let plan1 = plan(1);
     let plan1_json = serde_json::to_string(&plan1).unwrap();
-    let st = ns
-        .command(&lcmtool)
-        .args([
-            "pub",
-            "--lcm-url",
-            TEST_LCM_URL,
-            "PLAN",
-            "grasp.plan_t",
-            &plan1_json,
-        ])
-        .status()
-        .unwrap();
-    assert!(st.success());
+    command_ok(ns.command(&lcmtool).args([
+        "pub",
+        "--lcm-url",
+        TEST_LCM_URL,
+        "PLAN",
+        "grasp.plan_t",
+        &plan1_json,
+    ]));
     let task = TaskRequest {
         utime: 5,
         task_id: 7,
@@ -169,19 +154,17 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
         },
         ..Default::default()
     };
-    let st = ns
-        .command(&lcmtool)
-        .args([
-            "pub",
-            "--lcm-url",
-            TEST_LCM_URL,
-            "TASK_REQUEST",
-            "task_request_t",
-        ])
-        .arg(serde_json::to_string(&task).unwrap())
-        .status()
-        .unwrap();
-    assert!(st.success());
+    command_ok(
+        ns.command(&lcmtool)
+            .args([
+                "pub",
+                "--lcm-url",
+                TEST_LCM_URL,
+                "TASK_REQUEST",
+                "task_request_t",
+            ])
+            .arg(serde_json::to_string(&task).unwrap()),
+    );
     let plan2 = plan(2);
     let hex: String = plan2
         .encode()
@@ -189,27 +172,21 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
         .iter()
         .map(|b| format!("{b:02x}"))
         .collect();
-    let st = ns
-        .command(python())
-        .arg(peer_script("lcm_python_peer.py"))
-        .arg(&pydir)
-        .args(["publish", TEST_LCM_URL, "PLAN", "grasp.plan_t", &hex, "1"])
-        .status()
-        .unwrap();
-    assert!(st.success());
-    let st = ns
-        .command(python())
-        .arg(peer_script("lcm_python_peer.py"))
-        .arg(&pydir)
-        .args([
-            "publish-raw",
-            TEST_LCM_URL,
-            "MYSTERY",
-            "0123456789abcdef0042",
-        ])
-        .status()
-        .unwrap();
-    assert!(st.success());
+    let python_peer = |args: &[&str]| {
+        command_ok(
+            ns.command(python())
+                .arg(peer_script("lcm_python_peer.py"))
+                .arg(&pydir)
+                .args(args),
+        )
+    };
+    python_peer(&["publish", TEST_LCM_URL, "PLAN", "grasp.plan_t", &hex, "1"]);
+    python_peer(&[
+        "publish-raw",
+        TEST_LCM_URL,
+        "MYSTERY",
+        "0123456789abcdef0042",
+    ]);
 
     // lcmtool echo: the four messages, decoded, the unknown one with its fingerprint.
     let mut got = Vec::new();
@@ -272,13 +249,12 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
     let text: String = real.iter().map(|e| format!("{e}\n")).collect();
     std::fs::write(&jsonl, text).unwrap();
     let replay = dir.path().join("replay.lcmlog");
-    let st = Command::new(&lcmtool)
-        .arg("json2log")
-        .arg(&jsonl)
-        .arg(&replay)
-        .status()
-        .unwrap();
-    assert!(st.success());
+    command_ok(
+        Command::new(&lcmtool)
+            .arg("json2log")
+            .arg(&jsonl)
+            .arg(&replay),
+    );
     let again = log2json(&lcmtool, &replay);
     for (a, b) in again.iter().zip(&real) {
         for k in ["channel", "utime", "type", "msg", "data_hex"] {
@@ -287,14 +263,13 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
     }
     let (echo2_out, echo2_err, _echo2) = spawn_echo(&ns, &lcmtool);
     wait_for_line(&echo2_err, "listening", Duration::from_secs(10)).unwrap();
-    let st = ns
-        .command("/usr/bin/lcm-logplayer")
-        .arg(format!("--lcm-url={TEST_LCM_URL}"))
-        .arg("--speed=100")
-        .arg(&replay)
-        .status()
-        .expect("Debian's lcm-logplayer (liblcm-bin)");
-    assert!(st.success());
+    // Debian's lcm-logplayer (liblcm-bin).
+    command_ok(
+        ns.command("/usr/bin/lcm-logplayer")
+            .arg(format!("--lcm-url={TEST_LCM_URL}"))
+            .arg("--speed=100")
+            .arg(&replay),
+    );
     for g in &got {
         let line = echo2_out
             .recv_timeout(Duration::from_secs(20))
