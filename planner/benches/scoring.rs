@@ -4,11 +4,11 @@
 
 use std::time::Instant;
 
+use grasp::precompute::model_hashes;
+use grasp::GraspSet;
 use nalgebra::{Point3, UnitQuaternion, Vector3};
 use planner::distance_map::{compute, DistanceMapParams};
-use grasp::precompute::model_hashes;
 use planner::scoring::{score_grasps, ScoringParams};
-use grasp::GraspSet;
 use robots::{Environment, Pose};
 
 fn main() {

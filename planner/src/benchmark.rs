@@ -15,14 +15,14 @@ use rand_chacha::ChaCha8Rng;
 use robots::Robot;
 use serde::Serialize;
 
+use crate::motion::plan_reach;
+use crate::ranking::rank;
+use crate::task_plan::PlannerParams;
+use crate::validation::GraspProblem;
+use crate::Result;
 use grasp::grasp_set::GraspSet;
 use scene::scene::{PlanningScene, Scene};
 use scene::scene_generator::{random_scene, RandomSceneParams};
-use crate::motion::{plan_reach};
-use crate::ranking::{rank};
-use crate::task_plan::{PlannerParams};
-use crate::validation::GraspProblem;
-use crate::Result;
 
 /// What to run for one robot and object.
 #[derive(Debug, Clone)]
@@ -366,4 +366,3 @@ pub fn box_stats(values: &[f64]) -> Option<BoxStats> {
         n,
     })
 }
-

@@ -7,13 +7,16 @@ use std::time::Instant;
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use robots::{Pose, Robot};
 
-use grasp::grasp_set::{Grasp, GraspSet};
-use scene::scene::{PlanningScene, Scene};
+use crate::motion::{
+    chain_dofs, connect, end_of, moved, palm_ik, pick_dofs, pregrasp_palm, straight, with_dofs,
+    Steps,
+};
+use crate::pick::{deliver, pick_up, plan_in_rank_order, retreat, Grip, Planned};
+use crate::task_plan::{Destination, PlannerParams, TaskPlan};
 use crate::validation::{GraspProblem, ValidGrasp};
 use crate::{Error, Result};
-use crate::task_plan::{Destination, PlannerParams, TaskPlan};
-use crate::motion::{Steps, chain_dofs, connect, end_of, moved, palm_ik, pick_dofs, pregrasp_palm, straight, with_dofs};
-use crate::pick::{Grip, Planned, deliver, pick_up, plan_in_rank_order, retreat};
+use grasp::grasp_set::{Grasp, GraspSet};
+use scene::scene::{PlanningScene, Scene};
 
 /// One hand's use in a task: the hand, the chain that moves it, its grasp set for the object.
 #[derive(Debug, Clone, Copy)]

@@ -24,13 +24,13 @@ pub mod collision_world;
 pub mod config;
 pub mod distance_map;
 pub mod error;
-pub mod plan_replay;
-pub mod rrt;
-pub mod scoring;
 pub mod hand_over;
 pub mod motion;
 pub mod pick;
+pub mod plan_replay;
 pub mod ranking;
+pub mod rrt;
+pub mod scoring;
 pub mod task_plan;
 pub mod validation;
 

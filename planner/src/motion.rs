@@ -2,16 +2,15 @@
 //! ([`crate::rrt`]), straight palm moves by IK, timing at the joints' velocity limits, the
 //! pre-grasp palm, and the plan's steps as they are built.
 
-
 use nalgebra::{Translation3, Vector3};
 use robots::{IkMode, IkOptions, Pose, Robot};
 
-use crate::rrt::{self, JointBounds, RrtParams};
-use crate::validation::{GraspProblem, ValidGrasp};
 use crate::collision_world::CollisionWorld;
+use crate::rrt::{self, JointBounds, RrtParams};
+use crate::task_plan::PlannerParams;
+use crate::validation::{GraspProblem, ValidGrasp};
 use crate::{Error, Result};
 use plan::{Action, Step, Trajectory};
-use crate::task_plan::{PlannerParams};
 
 /// Settings of the motion part of a plan.
 #[derive(Debug, Clone)]
@@ -289,7 +288,11 @@ impl<'r> Steps<'r> {
     }
 
     /// Times `motion` and adds the step `step` makes of its trajectory.
-    pub(crate) fn timed(&mut self, motion: &Motion, step: impl FnOnce(Trajectory) -> Step) -> Result<()> {
+    pub(crate) fn timed(
+        &mut self,
+        motion: &Motion,
+        step: impl FnOnce(Trajectory) -> Step,
+    ) -> Result<()> {
         let trajectory = timed(self.robot, motion, self.params)?;
         self.list.push(step(trajectory));
         Ok(())

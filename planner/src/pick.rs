@@ -17,15 +17,17 @@ use std::time::Instant;
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use robots::{Pose, Robot};
 
-use grasp::grasp_set::{Grasp, GraspSet};
-use scene::scene::{BodyKind, PlanningScene, Scene};
-use crate::validation::{GraspProblem, ValidGrasp};
-use crate::collision_world::{HeldObject, CollisionWorld};
-use crate::{Error, Result};
-use plan::Step;
+use crate::collision_world::{CollisionWorld, HeldObject};
+use crate::motion::{
+    chain_dofs, connect, end_of, moved, palm_ik, plan_reach, pregrasp_palm, straight, Motion, Steps,
+};
+use crate::ranking::rank;
 use crate::task_plan::{ChosenGrasp, Destination, PlannerParams, StageTimes, TaskPlan};
-use crate::motion::{Motion, Steps, chain_dofs, connect, end_of, moved, palm_ik, plan_reach, pregrasp_palm, straight};
-use crate::ranking::{rank};
+use crate::validation::{GraspProblem, ValidGrasp};
+use crate::{Error, Result};
+use grasp::grasp_set::{Grasp, GraspSet};
+use plan::Step;
+use scene::scene::{BodyKind, PlanningScene, Scene};
 
 /// A pick: grasp the scene's target with `hand` and take it to `destination`.
 #[derive(Debug, Clone)]
@@ -145,10 +147,8 @@ pub(crate) fn drop_palms(
     object_pose: &Pose,
     clearance: f64,
 ) -> Result<Vec<Pose>> {
-    let id = scene
-        .obstacles
-        .body_id(container)
-        .ok_or_else(|| Error::Scene(scene::Error::UnknownObject {
+    let id = scene.obstacles.body_id(container).ok_or_else(|| {
+        Error::Scene(scene::Error::UnknownObject {
             name: container.to_string(),
             known: scene
                 .obstacles
@@ -157,7 +157,8 @@ pub(crate) fn drop_palms(
                 .map(|b| b.name.as_str())
                 .collect::<Vec<_>>()
                 .join(", "),
-        }))?;
+        })
+    })?;
     if scene.obstacle_kinds[id] != BodyKind::Container {
         return Err(Error::InvalidInput(format!(
             "'{container}' is not a container"
@@ -205,7 +206,11 @@ impl<'a> Grip<'_, 'a> {
 
     /// The world with the object in this hand, resting on (touching) the obstacle bodies
     /// `may_touch` and touched by the other hand's `touch_links`.
-    pub(crate) fn holding_world_touching(&self, may_touch: Vec<usize>, touch_links: Vec<usize>) -> CollisionWorld<'a> {
+    pub(crate) fn holding_world_touching(
+        &self,
+        may_touch: Vec<usize>,
+        touch_links: Vec<usize>,
+    ) -> CollisionWorld<'a> {
         let mut w = CollisionWorld::new(self.problem.robot, &self.problem.scene.obstacles);
         w.held = Some(HeldObject {
             hand: self.problem.hand.clone(),

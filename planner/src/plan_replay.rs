@@ -19,11 +19,11 @@ use parry3d_f64::query;
 use parry3d_f64::shape::SharedShape;
 use robots::{Environment, Pose, Robot};
 
-use scene::object_follow::FollowedObject;
 use crate::rrt;
-use scene::scene::{BodyKind, Scene};
 use crate::{Error, Result};
 use plan::{Action, JointLimits, Joints, StartCheck, Step, Tolerances, Trajectory};
+use scene::object_follow::FollowedObject;
+use scene::scene::{BodyKind, Scene};
 
 /// What a replay found.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,17 +77,16 @@ pub fn replay_plan(
     }
     let fixed = Environment::from_bodies(fixed)?;
     let object_index = |objects: &[Object], name: &str| -> Result<usize> {
-        objects
-            .iter()
-            .position(|o| o.name == name)
-            .ok_or_else(|| Error::Scene(scene::Error::UnknownObject {
+        objects.iter().position(|o| o.name == name).ok_or_else(|| {
+            Error::Scene(scene::Error::UnknownObject {
                 name: name.to_string(),
                 known: objects
                     .iter()
                     .map(|o| o.name.as_str())
                     .collect::<Vec<_>>()
                     .join(", "),
-            }))
+            })
+        })
     };
     for s in steps {
         if let Action::Attach { hand, object } | Action::Detach { hand, object } = &s.action {
@@ -150,10 +149,7 @@ pub fn replay_plan(
             Action::Detach { hand, object } => {
                 let i = object_index(&objects, object)?;
                 robot.hand(hand)?;
-                if !objects[i]
-                    .follow
-                    .detach(hand, |h| robot.palm_pose(h, &q))?
-                {
+                if !objects[i].follow.detach(hand, |h| robot.palm_pose(h, &q))? {
                     report.problems.push(format!(
                         "step {k}: {hand} lets go of {object}, which it does not hold"
                     ));
@@ -309,7 +305,7 @@ mod tests {
     use super::*;
     use crate::config::{default_path, grasps_dir, load_grasp_set, Config};
     use crate::pick::{plan_pick, PickTask};
-use crate::task_plan::{Destination};
+    use crate::task_plan::Destination;
 
     fn scene() -> Scene {
         Scene::read(

@@ -3,12 +3,11 @@
 
 use std::time::Instant;
 
-
 use crate::distance_map::{self, DistanceMap};
 use crate::scoring::{score_grasps, GraspScore};
+use crate::task_plan::PlannerParams;
 use crate::validation::GraspProblem;
 use crate::Result;
-use crate::task_plan::{PlannerParams};
 
 /// The ranking of a grasp set in a scene.
 #[derive(Debug, Clone)]

@@ -15,8 +15,8 @@ use nalgebra::{Point3, Vector3};
 use robots::Pose;
 
 use crate::distance_map::DistanceMap;
-use grasp::grasp_set::GraspSet;
 use crate::{Error, Result};
+use grasp::grasp_set::GraspSet;
 
 /// The coefficients of G, the neighbourhood of G_e and where the hand's G_b and G_e look, for
 /// one hand of one robot ([`ScoringTable::for_hand`] resolves them from the configuration).

@@ -11,18 +11,18 @@ use std::time::Instant;
 
 use robots::{Pose, Robot};
 
-use crate::distance_map::DistanceMapParams;
-use scene::scene::{BodyKind, Scene};
-use crate::scoring::ScoringTable;
-use crate::validation::ValidationParams;
 use crate::collision_world::CollisionWorld;
 use crate::config::Config;
+use crate::distance_map::DistanceMapParams;
 use crate::hand_over::{plan_hand_over, HandOverTask, HandUse};
+use crate::motion::{connect, timed, MotionParams};
 use crate::pick::{plan_pick, PickTask};
+use crate::scoring::ScoringTable;
+use crate::validation::ValidationParams;
 use crate::{Error, Result};
 use grasp::GraspSet;
 use plan::{Action, Step};
-use crate::motion::{MotionParams, connect, timed};
+use scene::scene::{BodyKind, Scene};
 
 /// Where a picked object goes.
 #[derive(Debug, Clone, PartialEq)]
@@ -177,6 +177,23 @@ pub struct Task {
     pub goal: Goal,
 }
 
+/// The hand named, checked, else the robot's first: the default hand of every task and
+/// command.
+///
+/// # Errors
+///
+/// An unknown hand, or a robot without hands.
+pub fn hand_or_first(robot: &Robot, hand: Option<&str>) -> Result<String> {
+    match hand {
+        Some(h) => Ok(robot.hand(h)?.name.clone()),
+        None => robot
+            .hands
+            .first()
+            .map(|h| h.name.clone())
+            .ok_or_else(|| Error::InvalidInput("the robot has no hand".into())),
+    }
+}
+
 /// Grasp sets by (hand, object model).
 pub type GraspSets = std::collections::BTreeMap<(String, String), GraspSet>;
 
@@ -187,14 +204,7 @@ impl Task {
     ///
     /// An unknown hand, or a robot without hands.
     pub fn hand(&self, robot: &Robot) -> Result<String> {
-        match &self.hand {
-            Some(h) => Ok(robot.hand(h)?.name.clone()),
-            None => robot
-                .hands
-                .first()
-                .map(|h| h.name.clone())
-                .ok_or_else(|| Error::InvalidInput("the robot has no hand".into())),
-        }
+        hand_or_first(robot, self.hand.as_deref())
     }
 
     /// The hand that takes the object over (hand-overs only): the one named, else the robot's
@@ -262,9 +272,8 @@ impl Task {
             .or_else(|| cfg.chain_for(robot.name(), &hand));
         let set_of = |h: &str| -> Result<&GraspSet> {
             let model = &scene.body(&self.object)?.model;
-            sets.get(&(h.to_string(), model.clone())).ok_or_else(|| {
-                Error::InvalidInput(format!("no grasp set of hand {h} for {model}"))
-            })
+            sets.get(&(h.to_string(), model.clone()))
+                .ok_or_else(|| Error::InvalidInput(format!("no grasp set of hand {h} for {model}")))
         };
         match &self.goal {
             Goal::GoTo { pose } => {

@@ -12,11 +12,11 @@
 
 use robots::{IkMode, IkOptions, Pose, Robot};
 
+use crate::collision_world::CollisionWorld;
+use crate::{Error, Result};
 use grasp::grasp_set::{Grasp, GraspSet};
 use grasp::precompute::hand_dofs;
 use scene::scene::PlanningScene;
-use crate::collision_world::CollisionWorld;
-use crate::{Error, Result};
 
 /// Finger configurations checked between the preshape and the closed hand.
 const FINGER_SWEEP_STEPS: usize = 8;

@@ -1,18 +1,18 @@
 //! The online planner end to end on the shipped models and grasp sets: scenes, validation,
 //! RRT-Connect, pick plans and the benchmark.
 
+use plan::{Action, Step};
 use planner::benchmark::{run_scene, BenchmarkSpec};
 use planner::config::{default_path, grasps_dir, load_grasp_set, Config};
-use planner::rrt;
-use scene::scene::{BodyKind, PlanningScene, Scene, SceneBody};
 use planner::hand_over::{plan_hand_over, HandOverTask, HandUse};
+use planner::motion::plan_reach;
 use planner::pick::{plan_pick, PickTask};
-use planner::motion::{plan_reach};
-use planner::task_plan::{Destination};
+use planner::rrt;
+use planner::task_plan::Destination;
 use planner::validation::{first_valid, GraspProblem};
 use planner::Error;
-use plan::{Action, Step};
 use robots::Pose;
+use scene::scene::{BodyKind, PlanningScene, Scene, SceneBody};
 
 fn scene_file(name: &str) -> Scene {
     Scene::read(

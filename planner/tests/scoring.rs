@@ -1,9 +1,9 @@
 //! The distance map and the scoring function on scenes with known answers.
 
+use grasp::grasp_set::{Grasp, GraspSet, GraspSetHeader, SamplingParams};
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::shape::{Cuboid, SharedShape};
 use planner::distance_map::{compute, DistanceMapParams};
-use grasp::grasp_set::{Grasp, GraspSet, GraspSetHeader, SamplingParams};
 use planner::scoring::{score_grasps, HandScoring, ScoringParams, ScoringTable};
 use robots::{Environment, Model, ObjectModel, Pose};
 

@@ -1,13 +1,13 @@
 //! Conversions between the library's scenes and plans and the LCM messages (the process side;
 //! the library knows no messages).
 
+use crate::Error;
 use lcmtypes::grasp::{Plan, PlanStep, RobotState, TaskRequest};
-use planner::task_plan::{Destination, Goal, Task};
 use lcmtypes::plan_message;
 use plan::Step;
-use scene::scene::{BodyKind, Scene, SceneBody};
 use planner::task_plan::TaskPlan;
-use crate::Error;
+use planner::task_plan::{Destination, Goal, Task};
+use scene::scene::{BodyKind, Scene, SceneBody};
 
 /// The steps of a plan message; an error names the first step that is malformed.
 pub fn steps_of(plan: &Plan) -> Result<Vec<Step>, String> {

@@ -6,14 +6,14 @@ use std::collections::{BTreeMap, VecDeque};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+use crate::Error;
 use crossbeam_channel::{select, tick};
+use grasp::GraspSet;
 use lcm::Lcm;
 use lcmtypes::channels;
 use lcmtypes::grasp::{MocapScene, PlannerStatus, RobotState, TaskRequest};
 use planner::config::{load_grasp_set, Config};
 use planner::task_plan::TaskPlan;
-use grasp::GraspSet;
-use crate::Error;
 
 use crate::messages;
 
@@ -37,7 +37,6 @@ pub struct ServeOptions {
     /// Status messages per second when nothing changes.
     pub status_rate: f64,
 }
-
 
 struct Planner {
     lcm: Lcm,
@@ -92,8 +91,8 @@ fn compute_grasp_set(
         of.store(n.max(1), Ordering::Relaxed);
     };
     std::thread::scope(|s| {
-        let work = s
-            .spawn(|| grasp::precompute::cached(&cache, robot, hand, &model, &params, &progress));
+        let work =
+            s.spawn(|| grasp::precompute::cached(&cache, robot, hand, &model, &params, &progress));
         while !work.is_finished() {
             let part = finished.load(Ordering::Relaxed) as f32 / of.load(Ordering::Relaxed) as f32;
             p.status.progress = ((done as f32 + part) / total.max(1) as f32).min(1.0);
@@ -115,15 +114,9 @@ pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
         next_plan_id: 1,
     };
     p.set_state(PlannerStatus::STATE_STARTING, "");
-    let scenes = lcm
-        .subscribe::<MocapScene>(channels::MOCAP_SCENE)
-        ?;
-    let states = lcm
-        .subscribe::<RobotState>(channels::ROBOT_STATE)
-        ?;
-    let tasks = lcm
-        .subscribe::<TaskRequest>(channels::TASK_REQUEST)
-        ?;
+    let scenes = lcm.subscribe::<MocapScene>(channels::MOCAP_SCENE)?;
+    let states = lcm.subscribe::<RobotState>(channels::ROBOT_STATE)?;
+    let tasks = lcm.subscribe::<TaskRequest>(channels::TASK_REQUEST)?;
     let _handler = lcm.spawn_handler(Duration::from_millis(20));
     let cfg = Config::read(&opts.config)?;
     let robot = robots::load_robot(&opts.robot)?;
@@ -225,7 +218,8 @@ pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
                 Ok(plan) => {
                     let plan_id = p.next_plan_id;
                     p.next_plan_id += 1;
-                    let msg = messages::plan_message(&plan, plan_id, task.task_id, lcm::utime_now());
+                    let msg =
+                        messages::plan_message(&plan, plan_id, task.task_id, lcm::utime_now());
                     if let Err(e) = p.lcm.publish(channels::PLAN, &msg) {
                         p.status.tasks_failed += 1;
                         p.set_state(
