@@ -10,7 +10,7 @@
 pub enum Error {
     /// From the robot models (unknown robot, unknown pose, bad model files).
     #[error(transparent)]
-    Robot(#[from] robots::RobotError),
+    Robot(#[from] robots::Error),
 
     /// A setting or argument without a meaning (a zero rate, a NaN tolerance, a start
     /// configuration of the wrong length or outside the limits, …).

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 pub enum Error {
     /// From the robot and object models.
     #[error(transparent)]
-    Robot(#[from] robots::RobotError),
+    Robot(#[from] robots::Error),
 
     /// From the planner library (a plan or scene that cannot be replayed for its key frames).
     #[error(transparent)]

@@ -8,13 +8,13 @@ use nalgebra::Point3;
 use robots::render::{cube_tris, render_scene_with, segment_tris, Tri, View};
 use robots::ObjectModel;
 
-use planner::distance_map::DistanceMap;
+use crate::{Error, Result};
 use grasp::grasp_set::GraspSet;
+use plan::{Action, Step};
+use planner::distance_map::DistanceMap;
+use planner::scoring::GraspScore;
 use scene::object_follow::FollowedObject;
 use scene::scene::{BodyKind, PlanningScene};
-use planner::scoring::GraspScore;
-use plan::{Action, Step};
-use crate::{Error, Result};
 
 /// A blue–green–yellow colour ramp (close to viridis) for `t` in [0, 1].
 pub fn colormap(t: f64) -> [f64; 3] {
@@ -550,8 +550,8 @@ fn draw_labels(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use plan::Trajectory;
     use nalgebra::{Translation3, UnitQuaternion};
+    use plan::Trajectory;
 
     fn motion(label: &str, joints: &[(&str, f64)]) -> Step {
         Step::new(
@@ -666,8 +666,7 @@ mod tests {
     #[test]
     fn bad_plans_are_errors() {
         let (robot, base, start, object) = setup();
-        let run =
-            |steps: &[Step]| plan_key_frames(&robot, &base, &start, "mug", &object, steps);
+        let run = |steps: &[Step]| plan_key_frames(&robot, &base, &start, "mug", &object, steps);
         assert!(run(&[motion("x", &[("no_such_joint", 0.1)])]).is_err());
         assert!(run(&[motion("x", &[("r_elbow", f64::NAN)])]).is_err());
         assert!(run(&[detach("right")]).is_err());

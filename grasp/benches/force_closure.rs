@@ -4,7 +4,6 @@
 //! ε evaluations per second for 3- and 4-contact grasps with 8-edge cones (24 and 32
 //! wrenches), the LP check for comparison, and writing/loading a 10 000-grasp file.
 
-use nalgebra::{Isometry3, Point3, Vector3};
 use grasp::force_closure::{
     contact_wrenches, epsilon_of_wrenches, force_closure_quality, lp_force_closure,
     max_distance_from, Contact, ForceClosureParams,
@@ -12,6 +11,7 @@ use grasp::force_closure::{
 use grasp::grasp_set::{
     hash_bytes, tool_version, Grasp, GraspContact, GraspSet, GraspSetHeader, SamplingParams,
 };
+use nalgebra::{Isometry3, Point3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;

@@ -1,5 +1,5 @@
-use nalgebra::{Point3, Vector3};
 use grasp::grasp_policy::{run, GraspParams, PolicyParams};
+use nalgebra::{Point3, Vector3};
 fn main() {
     let robot = robots::load_robot("hrp2").unwrap();
     let obj = robots::load_object("object1").unwrap();

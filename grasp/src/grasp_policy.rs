@@ -198,7 +198,7 @@ pub fn run(
 ) -> robots::Result<Option<PolicyResult>> {
     let h = robot.hand(hand)?;
     let preshape = h.preshapes.get(grasp.preshape).ok_or_else(|| {
-        robots::RobotError::Input(format!("hand {hand} has no preshape {}", grasp.preshape))
+        robots::Error::Input(format!("hand {hand} has no preshape {}", grasp.preshape))
     })?;
     let mut q = q0.to_vec();
     h.apply_preshape(&robot.model, &mut q, &preshape.name.clone())?;

@@ -1,12 +1,12 @@
 //! Tests of the ε force-closure quality: analytic cases, degenerate sets, invariance, and
 //! agreement with two independent computations (an LP test and scipy's Qhull).
 
-use nalgebra::{Point3, Vector3, Vector6};
 use grasp::force_closure::{
     contact_wrenches, epsilon_of_wrenches, force_closure_quality, lp_force_closure,
     max_distance_from, Contact, ForceClosureParams, Wrench,
 };
 use grasp::Error;
+use nalgebra::{Point3, Vector3, Vector6};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,10 +1,10 @@
 //! The grasping policy and the precomputation on real hand models.
 
-use nalgebra::{Point3, Vector3};
-use parry3d_f64::shape::{Cuboid, SharedShape};
 use grasp::grasp_policy::{run, GraspParams, PolicyParams};
 use grasp::precompute::{model_hashes, precompute, CandidatePolicy, PrecomputeParams};
 use grasp::GraspSet;
+use nalgebra::{Point3, Vector3};
+use parry3d_f64::shape::{Cuboid, SharedShape};
 
 fn opposing(normals: &[Vector3<f64>]) -> bool {
     normals
@@ -161,12 +161,10 @@ fn the_cache_computes_once_and_then_loads() {
     let count = |_: usize, _: usize| {
         calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     };
-    let a =
-        grasp::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
+    let a = grasp::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
     let computed = calls.load(std::sync::atomic::Ordering::Relaxed);
     assert!(computed > 0);
-    let b =
-        grasp::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
+    let b = grasp::precompute::cached(&cache, &robot, "barrett", &object, &params, &count).unwrap();
     assert_eq!(a, b);
     assert_eq!(
         calls.load(std::sync::atomic::Ordering::Relaxed),

@@ -1,11 +1,11 @@
 //! Tests of the grasp-set file: round trip, every kind of bad file, and the cache directory.
 
-use nalgebra::{Isometry3, Point3, Vector3};
 use grasp::grasp_set::{
     hash_bytes, Grasp, GraspCache, GraspCacheKey, GraspContact, GraspSet, GraspSetHeader,
     SamplingParams, FORMAT_VERSION, PREAMBLE_LEN,
 };
 use grasp::{Error, HashedModel};
+use nalgebra::{Isometry3, Point3, Vector3};
 use std::cell::Cell;
 
 fn header() -> GraspSetHeader {

@@ -5,7 +5,7 @@ use serde_json::{json, Map, Value};
 
 /// The one error type of `lcmtool`.
 #[derive(Debug, thiserror::Error)]
-pub enum ToolError {
+pub enum Error {
     /// From the LCM layer (transport, codec, log files).
     #[error(transparent)]
     Lcm(#[from] lcm::Error),
@@ -23,7 +23,7 @@ pub enum ToolError {
     Event(String),
     /// An error at a line of an input file.
     #[error("{0}: {1}")]
-    Line(String, Box<ToolError>),
+    Line(String, Box<Error>),
     /// Bad arguments.
     #[error("{0}")]
     Usage(String),
@@ -31,7 +31,7 @@ pub enum ToolError {
 
 /// The type named `name`: its full LCM name (`grasp.pose_t`) or, when unambiguous, its
 /// short name (`pose_t`).
-pub fn find_type(registry: &Registry, name: &str) -> Result<&'static TypeInfo, ToolError> {
+pub fn find_type(registry: &Registry, name: &str) -> Result<&'static TypeInfo, Error> {
     if let Some(t) = registry.by_name(name) {
         return Ok(t);
     }
@@ -41,7 +41,7 @@ pub fn find_type(registry: &Registry, name: &str) -> Result<&'static TypeInfo, T
         .filter(|t| t.name.rsplit('.').next() == Some(name));
     match (short.next(), short.next()) {
         (Some(t), None) => Ok(t),
-        _ => Err(ToolError::UnknownType(name.to_string())),
+        _ => Err(Error::UnknownType(name.to_string())),
     }
 }
 
@@ -104,31 +104,31 @@ pub fn event_to_json(
 }
 
 /// The reverse of [`event_to_json`]: channel, utime and encoded bytes.
-pub fn json_to_event(registry: &Registry, v: Value) -> Result<(String, i64, Vec<u8>), ToolError> {
+pub fn json_to_event(registry: &Registry, v: Value) -> Result<(String, i64, Vec<u8>), Error> {
     let Value::Object(mut o) = v else {
-        return Err(ToolError::Event("expected a JSON object".into()));
+        return Err(Error::Event("expected a JSON object".into()));
     };
     let channel = match o.remove("channel") {
         Some(Value::String(c)) => c,
-        _ => return Err(ToolError::Event("missing \"channel\" (a string)".into())),
+        _ => return Err(Error::Event("missing \"channel\" (a string)".into())),
     };
     let utime = o
         .get("utime")
         .and_then(Value::as_i64)
-        .ok_or_else(|| ToolError::Event("missing \"utime\" (an integer)".into()))?;
+        .ok_or_else(|| Error::Event("missing \"utime\" (an integer)".into()))?;
     if let Some(msg) = o.remove("msg") {
         let name = o
             .get("type")
             .and_then(Value::as_str)
-            .ok_or_else(|| ToolError::Event("\"msg\" needs a \"type\"".into()))?;
+            .ok_or_else(|| Error::Event("\"msg\" needs a \"type\"".into()))?;
         let t = find_type(registry, name)?;
         return Ok((channel, utime, (t.encode_json)(msg)?));
     }
     if let Some(h) = o.get("data_hex").and_then(Value::as_str) {
-        let data = unhex(h).ok_or_else(|| ToolError::Event("\"data_hex\" is not hex".into()))?;
+        let data = unhex(h).ok_or_else(|| Error::Event("\"data_hex\" is not hex".into()))?;
         return Ok((channel, utime, data));
     }
-    Err(ToolError::Event(
+    Err(Error::Event(
         "needs \"msg\" with \"type\", or \"data_hex\"".into(),
     ))
 }

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand};
 
-use jsonl::{event_to_json, json_to_event, ToolError};
+use jsonl::{event_to_json, json_to_event, Error};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -95,17 +95,17 @@ fn main() {
     }
 }
 
-fn stdout_line(v: &serde_json::Value) -> Result<(), ToolError> {
+fn stdout_line(v: &serde_json::Value) -> Result<(), Error> {
     let mut out = std::io::stdout().lock();
     match writeln!(out, "{v}").and_then(|_| out.flush()) {
         Ok(()) => Ok(()),
         // A closed pipe (`| head`) ends the output quietly.
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
-        Err(e) => Err(ToolError::Io("standard output".into(), e)),
+        Err(e) => Err(Error::Io("standard output".into(), e)),
     }
 }
 
-fn run(cli: Cli) -> Result<(), ToolError> {
+fn run(cli: Cli) -> Result<(), Error> {
     let registry = &lcmtypes::REGISTRY;
     match cli.command {
         Command::Types { json } => {
@@ -183,13 +183,13 @@ fn run(cli: Cli) -> Result<(), ToolError> {
             let info = jsonl::find_type(registry, &type_name)?;
             let text = match json.as_str() {
                 "-" => std::io::read_to_string(std::io::stdin())
-                    .map_err(|e| ToolError::Io("standard input".into(), e))?,
+                    .map_err(|e| Error::Io("standard input".into(), e))?,
                 s if s.starts_with('@') => std::fs::read_to_string(&s[1..])
-                    .map_err(|e| ToolError::Io(s[1..].to_string(), e))?,
+                    .map_err(|e| Error::Io(s[1..].to_string(), e))?,
                 s => s.to_string(),
             };
             let value: serde_json::Value = serde_json::from_str(&text)
-                .map_err(|e| ToolError::Json(format!("the message for {}", info.name), e))?;
+                .map_err(|e| Error::Json(format!("the message for {}", info.name), e))?;
             let data = (info.encode_json)(value)?;
             let lcm = lcm::Lcm::new(lcm_url.as_deref())?;
             lcm.publish_raw(&channel, &data)?;
@@ -199,7 +199,7 @@ fn run(cli: Cli) -> Result<(), ToolError> {
             let filter = channel
                 .map(|c| regex::Regex::new(&format!("^(?:{c})$")))
                 .transpose()
-                .map_err(|e| ToolError::Usage(format!("bad --channel regex: {e}")))?;
+                .map_err(|e| Error::Usage(format!("bad --channel regex: {e}")))?;
             for event in lcm::log::LogReader::open(&file)? {
                 let event = event?;
                 if filter.as_ref().is_some_and(|f| !f.is_match(&event.channel)) {
@@ -220,20 +220,20 @@ fn run(cli: Cli) -> Result<(), ToolError> {
                 Box::new(std::io::BufReader::new(std::io::stdin()))
             } else {
                 let f = std::fs::File::open(&jsonl)
-                    .map_err(|e| ToolError::Io(jsonl.display().to_string(), e))?;
+                    .map_err(|e| Error::Io(jsonl.display().to_string(), e))?;
                 Box::new(std::io::BufReader::new(f))
             };
             let mut writer = lcm::log::LogWriter::create(&file)?;
             for (i, line) in input.lines().enumerate() {
-                let line = line.map_err(|e| ToolError::Io(jsonl.display().to_string(), e))?;
+                let line = line.map_err(|e| Error::Io(jsonl.display().to_string(), e))?;
                 if line.trim().is_empty() {
                     continue;
                 }
                 let where_ = format!("{} line {}", jsonl.display(), i + 1);
                 let value: serde_json::Value =
-                    serde_json::from_str(&line).map_err(|e| ToolError::Json(where_.clone(), e))?;
+                    serde_json::from_str(&line).map_err(|e| Error::Json(where_.clone(), e))?;
                 let (channel, utime, data) = json_to_event(registry, value)
-                    .map_err(|e| ToolError::Line(where_, Box::new(e)))?;
+                    .map_err(|e| Error::Line(where_, Box::new(e)))?;
                 writer.write(utime, &channel, &data)?;
             }
             writer.finish()?;

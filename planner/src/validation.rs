@@ -232,7 +232,7 @@ impl<'a> GraspProblem<'a> {
             .ik_palm_on(&self.hand, &self.chain, &palm, &open, &ik)
         {
             Ok(s) => s,
-            Err(robots::RobotError::Unreachable { reason, .. }) => {
+            Err(robots::Error::Unreachable { reason, .. }) => {
                 return Ok(Err(Rejection::Unreachable(reason)))
             }
             Err(e) => return Err(e.into()),

@@ -23,7 +23,7 @@ pub enum Error {
 
     /// From the robot and object models.
     #[error(transparent)]
-    Robot(#[from] robots::RobotError),
+    Robot(#[from] robots::Error),
 
     /// LCM could not be opened, subscribed to or published on.
     #[error("LCM: {0}")]

@@ -8,7 +8,7 @@ use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::query::{self, Ray};
 use parry3d_f64::shape::{Ball, Capsule, Compound, Cuboid, Cylinder, SharedShape};
 
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::model::{Geometry, GeometryShape, Model};
 use crate::Pose;
 
@@ -30,7 +30,7 @@ pub fn geometry_shape(shape: &GeometryShape) -> Result<SharedShape> {
             // Link and object shapes are compounds, which cannot nest a triangle mesh: meshes
             // collide as their convex hull (rendering uses the full mesh).
             SharedShape::convex_hull(&m.vertices)
-                .ok_or_else(|| RobotError::Input("mesh is degenerate (no convex hull)".into()))?
+                .ok_or_else(|| Error::Input("mesh is degenerate (no convex hull)".into()))?
         }
     })
 }
@@ -85,7 +85,7 @@ pub fn contact(
     prediction: f64,
 ) -> Result<Option<Contact>> {
     let c = query::contact(pose1, shape1.as_ref(), pose2, shape2.as_ref(), prediction)
-        .map_err(|e| RobotError::Input(format!("contact query unsupported: {e:?}")))?;
+        .map_err(|e| Error::Input(format!("contact query unsupported: {e:?}")))?;
     Ok(c.map(|c| Contact {
         point1: c.point1,
         point2: c.point2,
@@ -118,7 +118,7 @@ pub fn contact_points(
             &mut manifolds,
             &mut None,
         )
-        .map_err(|e| RobotError::Input(format!("contact query unsupported: {e:?}")))?;
+        .map_err(|e| Error::Input(format!("contact query unsupported: {e:?}")))?;
     let mut out = Vec::new();
     for m in &manifolds {
         let sub1 = pose1 * m.subshape_pos1.unwrap_or_else(Pose::identity);
@@ -306,7 +306,7 @@ impl Environment {
 
     fn push(&mut self, body: Body) -> Result<()> {
         if self.bodies.iter().any(|b| b.name == body.name) {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "environment already has a body named '{}'",
                 body.name
             )));
@@ -315,7 +315,7 @@ impl Environment {
         if !(p.translation.vector.iter().all(|x| x.is_finite())
             && p.rotation.coords.iter().all(|x| x.is_finite()))
         {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "body '{}' has a non-finite pose",
                 body.name
             )));
@@ -345,7 +345,7 @@ impl Environment {
         let b = self
             .bodies
             .get_mut(body)
-            .ok_or_else(|| RobotError::Input(format!("no body with index {body}")))?;
+            .ok_or_else(|| Error::Input(format!("no body with index {body}")))?;
         b.pose = pose;
         self.aabbs[body] = b.shape.compute_aabb(&pose);
         self.rebuild();

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 
 /// One named chain.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -92,7 +92,7 @@ pub struct RobotConfig {
 impl RobotConfig {
     /// Reads and parses a config file.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -101,7 +101,7 @@ impl RobotConfig {
 
     /// Parses config text (`path` is used in error messages).
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
-        toml::from_str(text).map_err(|e| RobotError::Config {
+        toml::from_str(text).map_err(|e| Error::Config {
             path: PathBuf::from(path),
             message: e.to_string(),
         })

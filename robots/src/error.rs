@@ -5,7 +5,7 @@ use std::path::PathBuf;
 /// Every failure of the `robots` crate: bad files, bad input values, unknown names and
 /// unreachable poses.
 #[derive(Debug, thiserror::Error)]
-pub enum RobotError {
+pub enum Error {
     /// A file could not be read or written.
     #[error("cannot access {path}: {source}")]
     Io {
@@ -94,5 +94,5 @@ pub enum RobotError {
     Render(String),
 }
 
-/// Result with [`RobotError`].
-pub type Result<T> = std::result::Result<T, RobotError>;
+/// Result with [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;

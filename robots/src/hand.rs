@@ -6,7 +6,7 @@ use parry3d_f64::shape::SharedShape;
 
 use crate::collision::{contact_points, Contact};
 use crate::config::HandConfig;
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::model::Model;
 use crate::Pose;
 
@@ -68,7 +68,7 @@ pub struct LinkContact {
 fn unit(v: [f64; 3], what: &str, hand: &str) -> Result<Vector3<f64>> {
     let v = Vector3::from(v);
     if !v.iter().all(|x| x.is_finite()) || v.norm() < 1e-9 {
-        return Err(RobotError::Input(format!(
+        return Err(Error::Input(format!(
             "hand '{hand}': {what} must be a finite non-zero vector"
         )));
     }
@@ -83,7 +83,7 @@ impl Hand {
         let r = unit(cfg.roll_axis, "roll_axis", name)?;
         let x = r - n * r.dot(&n);
         if x.norm() < 1e-6 {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "hand '{name}': roll_axis is parallel to the normal"
             )));
         }
@@ -91,7 +91,7 @@ impl Hand {
         let y = n.cross(&x);
         let rot = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, n]));
         if !cfg.origin.iter().all(|v| v.is_finite()) {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "hand '{name}': origin must be finite"
             )));
         }
@@ -104,7 +104,7 @@ impl Hand {
         for f in &cfg.fingers {
             let dof = model.dof_id(&f.joint)?;
             if f.closing != 1.0 && f.closing != -1.0 {
-                return Err(RobotError::Input(format!(
+                return Err(Error::Input(format!(
                     "hand '{name}': closing of '{}' must be 1.0 or -1.0",
                     f.joint
                 )));
@@ -112,7 +112,7 @@ impl Hand {
             let j = model.joint_id(&f.joint)?;
             let child = model.joints[j].child;
             if !links.contains(&child) {
-                return Err(RobotError::Input(format!(
+                return Err(Error::Input(format!(
                     "hand '{name}': finger joint '{}' is not below the palm link",
                     f.joint
                 )));
@@ -131,7 +131,7 @@ impl Hand {
                 let d = model.dof_id(jn)?;
                 let l = model.joints[model.dofs[d]].limits;
                 if !l.contains(v, 1e-9) {
-                    return Err(RobotError::OutOfLimits {
+                    return Err(Error::OutOfLimits {
                         joint: jn.clone(),
                         value: v,
                         lower: l.lower,
@@ -147,7 +147,7 @@ impl Hand {
         }
         if let Some(c) = cfg.support_clearance {
             if !(c.is_finite() && c >= 0.0) {
-                return Err(RobotError::Input(format!(
+                return Err(Error::Input(format!(
                     "hand '{name}': support_clearance must be finite and non-negative, got {c}"
                 )));
             }
@@ -169,7 +169,7 @@ impl Hand {
         self.preshapes
             .iter()
             .find(|p| p.name == name)
-            .ok_or_else(|| RobotError::UnknownName {
+            .ok_or_else(|| Error::UnknownName {
                 kind: "preshape",
                 name: name.to_string(),
                 model: model.name.clone(),
@@ -207,7 +207,7 @@ impl Hand {
             .iter()
             .any(|&l| l >= shapes.len() || l >= poses.len())
         {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "hand '{}': shapes or poses do not match the model",
                 self.name
             )));

@@ -5,7 +5,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::kinematics::{Chain, ChainSolver};
 use crate::model::{JointKind, Model};
 use crate::puma_ik::{expand_within_limits, PumaDh};
@@ -87,7 +87,7 @@ fn check_pose(p: &Pose) -> Result<()> {
     if !(p.translation.vector.iter().all(|x| x.is_finite())
         && q.coords.iter().all(|x| x.is_finite()))
     {
-        return Err(RobotError::Input(
+        return Err(Error::Input(
             "target pose has non-finite values".into(),
         ));
     }
@@ -106,7 +106,7 @@ fn chain_distance(chain: &Chain, a: &[f64], b: &[f64]) -> f64 {
 /// Solves IK for `chain` so that its tip frame times `opts.tool` reaches `target` (root frame).
 /// `start` is a full configuration: the first seed, and the values of joints outside the chain.
 /// Returns at least one solution within the tolerances and joint limits, or
-/// [`RobotError::Unreachable`] saying why none was found.
+/// [`Error::Unreachable`] saying why none was found.
 pub fn solve(
     model: &Model,
     chain: &Chain,
@@ -121,7 +121,7 @@ pub fn solve(
         model.check_config(r)?;
     }
     if !(opts.position_tolerance > 0.0 && opts.rotation_tolerance > 0.0) {
-        return Err(RobotError::Input("IK tolerances must be positive".into()));
+        return Err(Error::Input("IK tolerances must be positive".into()));
     }
     let mut sols = match chain.solver {
         ChainSolver::Puma560 => solve_puma(model, chain, target, start, opts)?,
@@ -153,14 +153,14 @@ fn solve_puma(
     let tip_target = base.inverse() * target * opts.tool.inverse();
     let branches = dh.solve(&tip_target);
     if branches.is_empty() {
-        return Err(RobotError::Unreachable {
+        return Err(Error::Unreachable {
             chain: chain.name.clone(),
             reason: "the wrist centre is out of the arm's reach (no analytic branch exists)".into(),
         });
     }
     let cands = expand_within_limits(model, &dh.dofs, &branches);
     if cands.is_empty() {
-        return Err(RobotError::Unreachable {
+        return Err(Error::Unreachable {
             chain: chain.name.clone(),
             reason: format!(
                 "all {} analytic branches violate joint limits",
@@ -186,7 +186,7 @@ fn solve_puma(
         }
     }
     if out.is_empty() {
-        return Err(RobotError::Unreachable {
+        return Err(Error::Unreachable {
             chain: chain.name.clone(),
             reason: "no analytic branch within joint limits reaches the pose within tolerance"
                 .into(),
@@ -240,7 +240,7 @@ fn solve_numeric(
     if let Some((shoulder, reach)) = reach_bound(model, chain, start, &opts.tool)? {
         let distance = (target.translation.vector - shoulder).norm();
         if distance > reach + opts.position_tolerance {
-            return Err(RobotError::Unreachable {
+            return Err(Error::Unreachable {
                 chain: chain.name.clone(),
                 reason: format!(
                     "the target is {distance:.3} m from the chain's first joint, beyond its reach of {reach:.3} m"
@@ -297,7 +297,7 @@ fn solve_numeric(
         }
     }
     if out.is_empty() {
-        return Err(RobotError::Unreachable {
+        return Err(Error::Unreachable {
             chain: chain.name.clone(),
             reason: format!(
                 "damped least squares did not converge from {} starts (seed {}); closest: position error {:.4} m, rotation error {:.4} rad",

@@ -3,7 +3,7 @@
 use nalgebra::{Quaternion, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::model::Model;
 use crate::Pose;
 
@@ -38,12 +38,12 @@ impl PoseJson {
             .chain(self.quaternion.iter())
             .all(|x| x.is_finite())
         {
-            return Err(RobotError::Input("pose has non-finite values".into()));
+            return Err(Error::Input("pose has non-finite values".into()));
         }
         let [w, x, y, z] = self.quaternion;
         let q = Quaternion::new(w, x, y, z);
         if (q.norm() - 1.0).abs() > 1e-3 {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "quaternion [w, x, y, z] = {:?} is not unit length (norm {})",
                 self.quaternion,
                 q.norm()
@@ -60,7 +60,7 @@ impl PoseJson {
 /// Parses a pose from JSON text: `{"position": [x, y, z], "quaternion": [w, x, y, z]}`.
 pub fn parse_pose(text: &str) -> Result<Pose> {
     let p: PoseJson = serde_json::from_str(text).map_err(|e| {
-        RobotError::Input(format!(
+        Error::Input(format!(
             "pose JSON must be {{\"position\": [x, y, z], \"quaternion\": [w, x, y, z]}}: {e}"
         ))
     })?;
@@ -71,13 +71,13 @@ pub fn parse_pose(text: &str) -> Result<Pose> {
 /// at the `base` values, or zero) or an array with one value per actuated joint.
 pub fn parse_joints(model: &Model, text: &str, base: Option<&[f64]>) -> Result<Vec<f64>> {
     let v: serde_json::Value = serde_json::from_str(text)
-        .map_err(|e| RobotError::Input(format!("joints JSON is not valid JSON: {e}")))?;
+        .map_err(|e| Error::Input(format!("joints JSON is not valid JSON: {e}")))?;
     match v {
         serde_json::Value::Object(map) => {
             let mut pairs = Vec::with_capacity(map.len());
             for (k, val) in &map {
                 let x = val.as_f64().ok_or_else(|| {
-                    RobotError::Input(format!("joint '{k}': value {val} is not a number"))
+                    Error::Input(format!("joint '{k}': value {val} is not a number"))
                 })?;
                 pairs.push((k.as_str(), x));
             }
@@ -87,13 +87,13 @@ pub fn parse_joints(model: &Model, text: &str, base: Option<&[f64]>) -> Result<V
             let mut q = Vec::with_capacity(a.len());
             for (i, val) in a.iter().enumerate() {
                 q.push(val.as_f64().ok_or_else(|| {
-                    RobotError::Input(format!("joint value #{i} ({val}) is not a number"))
+                    Error::Input(format!("joint value #{i} ({val}) is not a number"))
                 })?);
             }
             model.check_config(&q)?;
             Ok(q)
         }
-        _ => Err(RobotError::Input(
+        _ => Err(Error::Input(
             "joints JSON must be an object {\"joint\": value} or an array of values".into(),
         )),
     }

@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix6xX, Vector3};
 
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::model::{JointKind, Model};
 use crate::Pose;
 
@@ -46,7 +46,7 @@ impl Chain {
         let path = model.path(b, t)?;
         let dofs: Vec<usize> = path.iter().filter_map(|&j| model.joints[j].dof).collect();
         if dofs.is_empty() {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "chain '{name}' from '{base}' to '{tip}' has no actuated joint"
             )));
         }
@@ -97,7 +97,7 @@ impl Model {
     /// Pose of one link in the root frame.
     pub fn link_pose(&self, q: &[f64], link: usize) -> Result<Pose> {
         if link >= self.links.len() {
-            return Err(RobotError::Input(format!("link index {link} out of range")));
+            return Err(Error::Input(format!("link index {link} out of range")));
         }
         self.check_config(q)?;
         let mut pose = Pose::identity();
@@ -116,7 +116,7 @@ impl Model {
     /// [`Model::fk`]. Mimic joints add to the column of their driver, scaled by the multiplier.
     pub fn jacobian(&self, poses: &[Pose], link: usize, tool: &Pose) -> Result<Matrix6xX<f64>> {
         if poses.len() != self.links.len() || link >= self.links.len() {
-            return Err(RobotError::Input(
+            return Err(Error::Input(
                 "jacobian: poses do not match the model".into(),
             ));
         }
@@ -181,7 +181,7 @@ impl Model {
         if chain.path.iter().any(|&j| j >= self.joints.len())
             || chain.dofs.iter().any(|&d| d >= self.dof())
         {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "chain '{}' does not belong to model '{}'",
                 chain.name, self.name
             )));

@@ -28,7 +28,7 @@
 //! let mut env = Environment::new();
 //! env.add("table", table.shape.clone(), Pose::translation(0.75, 0.0, 0.0))?;
 //! assert!(!hrp2.in_collision(&q, &env)?);
-//! # Ok::<(), robots::RobotError>(())
+//! # Ok::<(), robots::Error>(())
 //! ```
 
 #![deny(missing_docs)]
@@ -52,7 +52,7 @@ pub mod robot;
 pub use acl::{AllowedCollisions, AllowedPair, AllowedReason};
 pub use collision::{contact_points, Body, CollisionModel, Contact, Environment, RayHit};
 pub use config::{ChainConfig, HandConfig, RobotConfig};
-pub use error::{Result, RobotError};
+pub use error::{Result, Error};
 pub use hand::Hand;
 pub use ik::{IkMode, IkOptions, IkSolution};
 pub use kinematics::Chain;

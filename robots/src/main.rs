@@ -9,7 +9,7 @@ use serde_json::json;
 use robots::json::{joints_to_json, parse_joints, parse_pose, PoseJson};
 use robots::{
     list_models, load_object, load_robot, AllowedCollisions, IkMode, IkOptions, ModelKind, Result,
-    RobotError,
+    Error,
 };
 
 /// Where the models come from, for `--help`.
@@ -338,7 +338,7 @@ fn run(cli: Cli) -> Result<()> {
             } else {
                 println!(
                     "{}",
-                    toml::to_string(&acl).map_err(|e| RobotError::Input(e.to_string()))?
+                    toml::to_string(&acl).map_err(|e| Error::Input(e.to_string()))?
                 );
             }
         }
@@ -352,7 +352,7 @@ fn model_and_pose(name: &str, pose: Option<&str>) -> Result<(robots::Model, Vec<
     let entry = robots::registry::find_model(name)?;
     if entry.kind == ModelKind::Object {
         if pose.is_some() {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "'{name}' is an object; it has no named poses"
             )));
         }
@@ -371,7 +371,7 @@ fn model_and_pose(name: &str, pose: Option<&str>) -> Result<(robots::Model, Vec<
 /// Parses `NAME@x,y,z[,yaw]`.
 fn parse_placement(spec: &str) -> Result<(&str, robots::Pose)> {
     let bad = || {
-        RobotError::Input(format!(
+        Error::Input(format!(
             "--add expects NAME@x,y,z or NAME@x,y,z,yaw, got '{spec}'"
         ))
     };

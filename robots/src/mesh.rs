@@ -4,7 +4,7 @@ use std::path::Path;
 
 use nalgebra::{Point3, Vector3};
 
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 
 /// A triangle mesh: vertices and index triples.
 #[derive(Debug, Clone, Default)]
@@ -18,7 +18,7 @@ pub struct TriMeshData {
 impl TriMeshData {
     /// Loads an `.stl` (binary or ASCII) or `.obj` file.
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| RobotError::Io {
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -27,7 +27,7 @@ impl TriMeshData {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
-        let bad = |m: &str| RobotError::Input(format!("mesh {}: {}", path.display(), m));
+        let bad = |m: &str| Error::Input(format!("mesh {}: {}", path.display(), m));
         let mesh = match ext.as_str() {
             "stl" => Self::parse_stl(&bytes).map_err(|m| bad(&m))?,
             "obj" => Self::parse_obj(&String::from_utf8_lossy(&bytes)).map_err(|m| bad(&m))?,

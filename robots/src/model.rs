@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::mesh::TriMeshData;
 use crate::Pose;
 
@@ -200,7 +200,7 @@ impl Model {
     /// (`package://` and `file://` prefixes are stripped).
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -216,7 +216,7 @@ impl Model {
     }
 
     fn from_urdf_str_in(text: &str, dir: &Path, source_name: &str) -> Result<Self> {
-        let bad = |message: String| RobotError::Urdf {
+        let bad = |message: String| Error::Urdf {
             source_name: source_name.to_string(),
             message,
         };
@@ -536,7 +536,7 @@ impl Model {
         self.link_index
             .get(name)
             .copied()
-            .ok_or_else(|| RobotError::UnknownName {
+            .ok_or_else(|| Error::UnknownName {
                 kind: "link",
                 name: name.to_string(),
                 model: self.name.clone(),
@@ -549,7 +549,7 @@ impl Model {
         self.joint_index
             .get(name)
             .copied()
-            .ok_or_else(|| RobotError::UnknownName {
+            .ok_or_else(|| Error::UnknownName {
                 kind: "joint",
                 name: name.to_string(),
                 model: self.name.clone(),
@@ -561,7 +561,7 @@ impl Model {
     pub fn dof_id(&self, joint: &str) -> Result<usize> {
         let j = self.joint_id(joint)?;
         self.joints[j].dof.ok_or_else(|| {
-            RobotError::Input(format!(
+            Error::Input(format!(
                 "joint '{}' of model '{}' is not an actuated joint (fixed or mimic); actuated joints: {}",
                 joint,
                 self.name,
@@ -573,14 +573,14 @@ impl Model {
     /// Checks length and finiteness of a configuration.
     pub fn check_config(&self, q: &[f64]) -> Result<()> {
         if q.len() != self.dof() {
-            return Err(RobotError::WrongLength {
+            return Err(Error::WrongLength {
                 expected: self.dof(),
                 got: q.len(),
             });
         }
         for (i, &v) in q.iter().enumerate() {
             if !v.is_finite() {
-                return Err(RobotError::NotFinite {
+                return Err(Error::NotFinite {
                     joint: self.joints[self.dofs[i]].name.clone(),
                     value: v,
                 });
@@ -596,7 +596,7 @@ impl Model {
         for (i, &v) in q.iter().enumerate() {
             let j = &self.joints[self.dofs[i]];
             if !j.limits.contains(v, 1e-9) {
-                return Err(RobotError::OutOfLimits {
+                return Err(Error::OutOfLimits {
                     joint: j.name.clone(),
                     value: v,
                     lower: j.limits.lower,
@@ -613,7 +613,7 @@ impl Model {
         for (i, &v) in qd.iter().enumerate() {
             let j = &self.joints[self.dofs[i]];
             if v.abs() > j.limits.velocity + 1e-9 {
-                return Err(RobotError::OutOfLimits {
+                return Err(Error::OutOfLimits {
                     joint: format!("{} (velocity)", j.name),
                     value: v,
                     lower: -j.limits.velocity,
@@ -638,7 +638,7 @@ impl Model {
                 continue;
             }
             if j.limits.velocity <= 0.0 {
-                return Err(RobotError::Input(format!(
+                return Err(Error::Input(format!(
                     "joint '{}' has no velocity limit but must move",
                     j.name
                 )));
@@ -674,7 +674,7 @@ impl Model {
         for (name, v) in pairs {
             let d = self.dof_id(name)?;
             if !v.is_finite() {
-                return Err(RobotError::NotFinite {
+                return Err(Error::NotFinite {
                     joint: name.to_string(),
                     value: v,
                 });
@@ -719,7 +719,7 @@ impl Model {
                     l = self.joints[j].parent;
                 }
                 None => {
-                    return Err(RobotError::Input(format!(
+                    return Err(Error::Input(format!(
                         "link '{}' is not below link '{}' in model '{}'",
                         self.links[tip].name, self.links[base].name, self.name
                     )))

@@ -8,7 +8,7 @@ use parry3d_f64::query::Ray;
 use parry3d_f64::shape::{Compound, SharedShape};
 
 use crate::collision::{geometry_shape, urdf_to_parry, Body};
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::model::Model;
 use crate::Pose;
 
@@ -53,7 +53,7 @@ impl ObjectModel {
             }
         }
         if parts.is_empty() {
-            return Err(RobotError::Urdf {
+            return Err(Error::Urdf {
                 source_name: model.name.clone(),
                 message: "object has no collision geometry".into(),
             });
@@ -76,7 +76,7 @@ impl ObjectModel {
     /// point and the outward unit normal, in the object frame.
     pub fn sample_surface(&self, spacing: f64, margin: f64) -> Result<Vec<SurfacePoint>> {
         if !(spacing.is_finite() && spacing > 1e-4 && margin.is_finite() && margin >= 0.0) {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "sample_surface: spacing must be > 0.1 mm and margin >= 0 (got {spacing}, {margin})"
             )));
         }
@@ -89,7 +89,7 @@ impl ObjectModel {
             let nu = (ext[u] / spacing).floor() as usize;
             let nv = (ext[v] / spacing).floor() as usize;
             if nu > 10_000 || nv > 10_000 {
-                return Err(RobotError::Input(
+                return Err(Error::Input(
                     "sample_surface: spacing too small for the object".into(),
                 ));
             }

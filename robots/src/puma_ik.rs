@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::kinematics::Chain;
 use crate::model::{JointKind, Model};
 use crate::Pose;
@@ -42,7 +42,7 @@ impl PumaDh {
     /// a1 = d2 = a4 = a5 = d5 = 0).
     pub fn from_chain(model: &Model, chain: &Chain) -> Result<Self> {
         let not_puma = |why: String| {
-            RobotError::Input(format!(
+            Error::Input(format!(
                 "chain '{}' is not a Puma-560-like arm: {}",
                 chain.name, why
             ))

@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::objects::ObjectModel;
 use crate::robot::Robot;
 
@@ -57,11 +57,11 @@ pub fn builtin_models_dir() -> Result<PathBuf> {
          instead, or XDG_CACHE_HOME or HOME to a writable directory"
     );
     let dir = BUILTIN_MODELS.materialise().map_err(|e| match e {
-        assets::Error::Io { path, source } => RobotError::Io {
+        assets::Error::Io { path, source } => Error::Io {
             path,
             source: std::io::Error::new(source.kind(), format!("{source} ({hint})")),
         },
-        e => RobotError::Io {
+        e => Error::Io {
             path: PathBuf::from(format!("$XDG_CACHE_HOME/{}", assets::CACHE_SUBDIR)),
             source: std::io::Error::other(format!("{e} ({hint})")),
         },
@@ -102,7 +102,7 @@ pub fn list_models() -> Result<Vec<ModelEntry>> {
     let io = |path: &std::path::Path| {
         let origin = origin.clone();
         let path = path.to_path_buf();
-        move |source: std::io::Error| RobotError::Io {
+        move |source: std::io::Error| Error::Io {
             path,
             source: std::io::Error::new(source.kind(), format!("{source} ({origin})")),
         }
@@ -164,7 +164,7 @@ fn find(name: &str, kind: Option<ModelKind>) -> Result<ModelEntry> {
     all.iter()
         .find(|e| e.name == name && (kind.is_none() || kind == Some(e.kind)))
         .cloned()
-        .ok_or_else(|| RobotError::UnknownModel {
+        .ok_or_else(|| Error::UnknownModel {
             name: name.to_string(),
             known: all
                 .iter()

@@ -7,7 +7,7 @@ use nalgebra::{Point3, Vector3};
 use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder};
 
 use crate::collision::urdf_to_parry;
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::model::{GeometryShape, Model};
 use crate::Pose;
 
@@ -49,7 +49,7 @@ pub struct Image {
 impl Image {
     /// Writes the image as PNG.
     pub fn save_png(&self, path: &Path) -> Result<()> {
-        let file = std::fs::File::create(path).map_err(|source| RobotError::Io {
+        let file = std::fs::File::create(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -58,9 +58,9 @@ impl Image {
         enc.set_depth(png::BitDepth::Eight);
         let mut w = enc
             .write_header()
-            .map_err(|e| RobotError::Render(e.to_string()))?;
+            .map_err(|e| Error::Render(e.to_string()))?;
         w.write_image_data(&self.rgb)
-            .map_err(|e| RobotError::Render(e.to_string()))
+            .map_err(|e| Error::Render(e.to_string()))
     }
 }
 
@@ -155,13 +155,13 @@ pub fn render_scene_with(
     view: &View,
 ) -> Result<Image> {
     if view.width == 0 || view.height == 0 || view.width > 2048 || view.height > 2048 {
-        return Err(RobotError::Input(format!(
+        return Err(Error::Input(format!(
             "image size {}x{} out of range",
             view.width, view.height
         )));
     }
     if !(view.azimuth_deg.is_finite() && view.elevation_deg.is_finite()) {
-        return Err(RobotError::Input("camera angles must be finite".into()));
+        return Err(Error::Input("camera angles must be finite".into()));
     }
     let mut tris = Vec::new();
     for (model, q, base) in items {
@@ -169,7 +169,7 @@ pub fn render_scene_with(
     }
     tris.extend_from_slice(extra);
     if tris.is_empty() {
-        return Err(RobotError::Render("nothing to draw: no geometry".into()));
+        return Err(Error::Render("nothing to draw: no geometry".into()));
     }
     rasterise(&tris, view)
 }

@@ -8,7 +8,7 @@ use parry3d_f64::shape::SharedShape;
 use crate::acl::AllowedCollisions;
 use crate::collision::{CollisionModel, Environment};
 use crate::config::RobotConfig;
-use crate::error::{Result, RobotError};
+use crate::error::{Result, Error};
 use crate::hand::{Hand, LinkContact};
 use crate::ik::{self, IkOptions, IkSolution};
 use crate::kinematics::{Chain, ChainSolver};
@@ -71,7 +71,7 @@ impl Robot {
                 None | Some("numeric") => ChainSolver::Numeric,
                 Some("puma560") => ChainSolver::Puma560,
                 Some(s) => {
-                    return Err(RobotError::Input(format!(
+                    return Err(Error::Input(format!(
                         "chain '{name}': unknown solver '{s}' (numeric, puma560)"
                     )))
                 }
@@ -82,7 +82,7 @@ impl Robot {
         for (name, h) in &config.hands {
             let hand = Hand::from_config(&model, name, h)?;
             if !config.chains.contains_key(&hand.chain) {
-                return Err(RobotError::Input(format!(
+                return Err(Error::Input(format!(
                     "hand '{name}' names unknown chain '{}'",
                     hand.chain
                 )));
@@ -112,7 +112,7 @@ impl Robot {
         self.chains
             .iter()
             .find(|c| c.name == name)
-            .ok_or_else(|| RobotError::UnknownName {
+            .ok_or_else(|| Error::UnknownName {
                 kind: "chain",
                 name: name.to_string(),
                 model: self.model.name.clone(),
@@ -125,7 +125,7 @@ impl Robot {
         self.hands
             .iter()
             .find(|h| h.name == name)
-            .ok_or_else(|| RobotError::UnknownName {
+            .ok_or_else(|| Error::UnknownName {
                 kind: "hand",
                 name: name.to_string(),
                 model: self.model.name.clone(),
@@ -142,7 +142,7 @@ impl Robot {
             .config
             .poses
             .get(name)
-            .ok_or_else(|| RobotError::UnknownName {
+            .ok_or_else(|| Error::UnknownName {
                 kind: "pose",
                 name: name.to_string(),
                 model: self.model.name.clone(),
@@ -177,13 +177,13 @@ impl Robot {
     pub fn palm_tool(&self, hand: &Hand, chain: &str, q: &[f64]) -> Result<Pose> {
         let c = self.chain(chain)?;
         let below = self.model.path(c.tip, hand.palm_link).map_err(|_| {
-            RobotError::Input(format!(
+            Error::Input(format!(
                 "hand '{}' (palm link '{}') is not carried by chain '{chain}' (tip '{}')",
                 hand.name, self.model.links[hand.palm_link].name, self.model.links[c.tip].name
             ))
         })?;
         if below.iter().any(|j| c.path.contains(j)) {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "chain '{chain}' moves joints below its tip"
             )));
         }
@@ -449,7 +449,7 @@ impl Robot {
         step: f64,
     ) -> Result<(Vec<f64>, Vec<LinkContact>)> {
         if !(step.is_finite() && step > 0.0) {
-            return Err(RobotError::Input(format!(
+            return Err(Error::Input(format!(
                 "close_hand: step must be positive, got {step}"
             )));
         }
@@ -522,6 +522,6 @@ fn check_pose(p: &Pose) -> Result<()> {
     {
         Ok(())
     } else {
-        Err(RobotError::Input("pose has non-finite values".into()))
+        Err(Error::Input("pose has non-finite values".into()))
     }
 }

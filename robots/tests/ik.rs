@@ -4,7 +4,7 @@ use nalgebra::{Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robots::ik::pose_error;
-use robots::{load_robot, IkMode, IkOptions, Pose, Robot, RobotError};
+use robots::{load_robot, IkMode, IkOptions, Pose, Robot, Error};
 
 fn random_chain_config(r: &Robot, chain: &str, rng: &mut ChaCha8Rng) -> Vec<f64> {
     let m = &r.model;
@@ -41,7 +41,7 @@ fn round_trips(r: &Robot, chain: &str, n: usize, seed: u64) -> f64 {
                     ok += 1;
                 }
             }
-            Err(RobotError::Unreachable { .. }) => {}
+            Err(Error::Unreachable { .. }) => {}
             Err(e) => panic!("unexpected error {e}"),
         }
     }
@@ -148,7 +148,7 @@ fn unreachable_pose_is_a_clear_error() {
     };
     // Beyond the arm's length: refused at once, saying how far.
     match r.ik("right_arm", &far, &r.model.zero_config(), &opts) {
-        Err(RobotError::Unreachable { chain, reason }) => {
+        Err(Error::Unreachable { chain, reason }) => {
             assert_eq!(chain, "right_arm");
             assert!(reason.contains("beyond its reach"), "{reason}");
         }
@@ -158,7 +158,7 @@ fn unreachable_pose_is_a_clear_error() {
     // it came.
     let behind = Pose::translation(-0.25, -0.2, 0.9);
     match r.ik("right_arm", &behind, &r.model.zero_config(), &opts) {
-        Err(RobotError::Unreachable { reason, .. }) => {
+        Err(Error::Unreachable { reason, .. }) => {
             assert!(reason.contains("position error"), "{reason}");
         }
         other => panic!("expected Unreachable, got {other:?}"),
@@ -177,12 +177,12 @@ fn unreachable_pose_is_a_clear_error() {
     let nan = Pose::translation(f64::NAN, 0.0, 0.0);
     assert!(matches!(
         r.ik("right_arm", &nan, &r.model.zero_config(), &opts),
-        Err(RobotError::Input(_))
+        Err(Error::Input(_))
     ));
     assert!(r.ik("tail", &far, &r.model.zero_config(), &opts).is_err());
     assert!(matches!(
         r.ik("right_arm", &far, &[0.0; 2], &opts),
-        Err(RobotError::WrongLength { .. })
+        Err(Error::WrongLength { .. })
     ));
 }
 
@@ -334,7 +334,7 @@ fn the_reach_limit_never_refuses_a_pose_the_arm_reaches() {
         for _ in 0..300 {
             let q = random_chain_config(&r, chain, &mut rng);
             let tip = r.model.link_pose(&q, c.tip).unwrap();
-            if let Err(RobotError::Unreachable { reason, .. }) =
+            if let Err(Error::Unreachable { reason, .. }) =
                 r.ik(chain, &tip, &r.model.zero_config(), &opts)
             {
                 assert!(

@@ -9,7 +9,7 @@ use std::process::{Command, Stdio};
 use nalgebra::{Matrix4, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use robots::{load_robot, Model, Pose, RobotError};
+use robots::{load_robot, Model, Pose, Error};
 
 fn random_config(m: &Model, rng: &mut ChaCha8Rng) -> Vec<f64> {
     m.dof_limits()
@@ -256,12 +256,12 @@ fn bad_joint_values_are_errors() {
     let m = &r.model;
     let mut q = m.zero_config();
     q[0] = f64::NAN;
-    assert!(matches!(m.fk(&q), Err(RobotError::NotFinite { .. })));
+    assert!(matches!(m.fk(&q), Err(Error::NotFinite { .. })));
     q[0] = f64::INFINITY;
-    assert!(matches!(m.fk(&q), Err(RobotError::NotFinite { .. })));
+    assert!(matches!(m.fk(&q), Err(Error::NotFinite { .. })));
     assert!(matches!(
         m.fk(&[0.0; 3]),
-        Err(RobotError::WrongLength {
+        Err(Error::WrongLength {
             expected: 18,
             got: 3
         })
@@ -276,7 +276,7 @@ fn bad_joint_values_are_errors() {
     q[m.dof_id("r_elbow").unwrap()] = 1.0;
     assert!(matches!(
         m.check_limits(&q),
-        Err(RobotError::OutOfLimits { .. })
+        Err(Error::OutOfLimits { .. })
     ));
     assert!(m.config_from_pairs([("no_such_joint", 0.0)], None).is_err());
     assert!(
@@ -308,7 +308,7 @@ fn velocity_limits() {
     qd[e] = -vmax * 1.01;
     assert!(matches!(
         m.check_velocities(&qd),
-        Err(RobotError::OutOfLimits { .. })
+        Err(Error::OutOfLimits { .. })
     ));
     let a = m.zero_config();
     let mut b = a.clone();
@@ -361,7 +361,7 @@ fn bad_urdf_is_an_error() {
     }
     assert!(matches!(
         Model::from_urdf_file("/no/such/file.urdf"),
-        Err(RobotError::Io { .. })
+        Err(Error::Io { .. })
     ));
 }
 

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 pub enum Error {
     /// From the robot and object models (unknown names, bad configurations, …).
     #[error(transparent)]
-    Robot(#[from] robots::RobotError),
+    Robot(#[from] robots::Error),
 
     /// An argument has no meaning (NaN, infinite, negative where a positive value is needed, …).
     #[error("invalid input: {0}")]

@@ -5,7 +5,6 @@
 
 use robots::Pose;
 
-
 /// An object's pose and the hands that hold it, first holder first.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FollowedObject {

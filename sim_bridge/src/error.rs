@@ -12,7 +12,7 @@ pub enum Error {
 
     /// A model of the scenario does not load, or a kinematics query failed.
     #[error(transparent)]
-    Robot(#[from] robots::RobotError),
+    Robot(#[from] robots::Error),
 
     /// An option or argument has no meaning (a rate of zero, a negative noise, NaN, ...).
     #[error("invalid option: {0}")]
