@@ -74,6 +74,44 @@ pub enum Error {
 /// Result with [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// A file the stack reads or writes (a grasp set, a scene) that is missing or cannot be used:
+/// the one I/O error of the libraries that read files, each naming the file.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// The file does not exist.
+    #[error("file not found: {}", path.display())]
+    Missing {
+        /// The path that was looked for.
+        path: PathBuf,
+    },
+    /// Reading or writing it failed.
+    #[error("I/O error on {}: {source}", path.display())]
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl FileError {
+    /// The error of an I/O operation on `path`: [`FileError::Missing`] when the file does not
+    /// exist, else [`FileError::Io`].
+    pub fn new(path: &Path, source: std::io::Error) -> FileError {
+        if source.kind() == ErrorKind::NotFound {
+            FileError::Missing {
+                path: path.to_path_buf(),
+            }
+        } else {
+            FileError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+        }
+    }
+}
+
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
     move |source| Error::Io {
         path: path.to_path_buf(),

@@ -45,22 +45,9 @@ pub enum Error {
     #[error("force-closure LP failed: {0}")]
     Lp(String),
 
-    /// A file the planner reads (a grasp set, a scene) does not exist.
-    #[error("file not found: {}", path.display())]
-    FileMissing {
-        /// The path that was looked for.
-        path: PathBuf,
-    },
-
-    /// Reading or writing a file failed.
-    #[error("I/O error on {}: {source}", path.display())]
-    Io {
-        /// The file concerned.
-        path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
-    },
+    /// A file that is missing or cannot be read or written.
+    #[error(transparent)]
+    File(#[from] assets::FileError),
 
     /// The file does not start with the grasp-set magic bytes.
     #[error("{}: not a grasp-set file (first bytes {found:02x?})", path.display())]
@@ -135,17 +122,7 @@ pub enum Error {
 /// `Result` with the crate's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// An I/O error on `path`: [`Error::FileMissing`] when the file does not exist, else
-/// [`Error::Io`].
+/// An I/O error on `path` as the crate's error ([`assets::FileError::new`]).
 pub(crate) fn io_error(path: &std::path::Path, source: std::io::Error) -> Error {
-    if source.kind() == std::io::ErrorKind::NotFound {
-        Error::FileMissing {
-            path: path.to_path_buf(),
-        }
-    } else {
-        Error::Io {
-            path: path.to_path_buf(),
-            source,
-        }
-    }
+    Error::File(assets::FileError::new(path, source))
 }

@@ -92,7 +92,7 @@ fn missing_and_empty_files() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("nope.grasps");
     match GraspSet::read_from(&path, None, None) {
-        Err(Error::FileMissing { path: p }) => assert_eq!(p, path),
+        Err(Error::File(assets::FileError::Missing { path: p })) => assert_eq!(p, path),
         other => panic!("{other:?}"),
     }
     std::fs::write(&path, b"").unwrap();
@@ -387,6 +387,6 @@ fn model_hashes_of_files() {
     );
     assert!(matches!(
         grasp::grasp_set::hash_file(&dir.path().join("missing")),
-        Err(Error::FileMissing { .. })
+        Err(Error::File(assets::FileError::Missing { .. }))
     ));
 }

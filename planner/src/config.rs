@@ -179,7 +179,7 @@ pub fn load_grasp_set(dir: &Path, robot: &str, hand: &str, object: &str) -> Resu
     let (hand_hash, object_hash) = model_hashes(robot, object)?;
     match GraspSet::read_from(&path, Some(hand_hash), Some(object_hash)) {
         Ok(set) => Ok(set),
-        Err(grasp::Error::FileMissing { path }) => Err(Error::Io {
+        Err(grasp::Error::File(assets::FileError::Missing { path })) => Err(Error::Io {
             path,
             source: std::io::Error::new(
                 std::io::ErrorKind::NotFound,

@@ -25,13 +25,6 @@ pub enum Error {
     #[error("invalid input: {0}")]
     InvalidInput(String),
 
-    /// A file the planner reads (a grasp set, a scene) does not exist.
-    #[error("file not found: {}", path.display())]
-    FileMissing {
-        /// The path that was looked for.
-        path: PathBuf,
-    },
-
     /// Reading or writing a file failed.
     #[error("I/O error on {}: {source}", path.display())]
     Io {

@@ -1,63 +1,80 @@
 //! The `planner` command: plans as PLAN messages, clear errors, logs checked, a quiet end on
 //! a closed pipe.
 
+use std::process::Command;
+
+use integration_tests::{command_fails, run_ok, workspace_root};
 use planner::config::grasps_dir;
 
 #[test]
 fn the_plan_command_prints_a_plan_message() {
-    let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../planner/scenes");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args([
-            "plan", "--robot", "hrp2", "--hand", "right", "--object", "object2",
-        ])
-        .args([
-            "--task",
-            "pick-and-place",
-            "--place",
-            "0.38,0,0.7",
-            "--scene",
-        ])
-        .arg(scenes.join("pick_and_place.toml"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let plan: lcmtypes::grasp::Plan = serde_json::from_slice(&out.stdout).unwrap();
+    let planner = env!("CARGO_BIN_EXE_planner");
+    let scene = workspace_root().join("planner/scenes/pick_and_place.toml");
+    let mut args: Vec<std::ffi::OsString> = [
+        "plan",
+        "--robot",
+        "hrp2",
+        "--hand",
+        "right",
+        "--object",
+        "object2",
+        "--task",
+        "pick-and-place",
+        "--place",
+        "0.38,0,0.7",
+        "--scene",
+    ]
+    .map(Into::into)
+    .to_vec();
+    args.push(scene.clone().into());
+    let plan: lcmtypes::grasp::Plan = serde_json::from_str(&run_ok(planner, &args)).unwrap();
     assert_eq!(plan.num_steps as usize, plan.steps.len());
     assert_eq!(plan.steps[4].step, lcmtypes::grasp::PlanStep::STEP_ATTACH);
+    // Without --hand, the robot's first hand (HRP2's left), as planner serve takes for a
+    // request without one.
+    let without_hand: Vec<_> = args
+        .iter()
+        .filter(|a| *a != "--hand" && *a != "right")
+        .collect();
+    let left: Vec<_> = args
+        .iter()
+        .map(|a| {
+            if a == "right" {
+                "left".into()
+            } else {
+                a.clone()
+            }
+        })
+        .collect();
+    assert_eq!(run_ok(planner, &without_hand), run_ok(planner, &left));
     // An unknown object is a clear error, not a panic.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args([
-            "rank", "--robot", "hrp2", "--hand", "right", "--object", "object9", "--scene",
-        ])
-        .arg(scenes.join("pick_and_place.toml"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown object 'object9'"));
+    let rank = [
+        "rank", "--robot", "hrp2", "--hand", "right", "--object", "object9", "--scene",
+    ];
+    let ran = command_fails(Command::new(planner).args(rank).arg(&scene));
+    assert_eq!(ran.status.code(), Some(1));
+    assert!(
+        ran.stderr.contains("unknown object 'object9'"),
+        "{}",
+        ran.stderr
+    );
     // check-plans: a log whose plan has no scene before it fails, naming the plan; a log
     // line that is not JSON is an error with its line number.
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("log.jsonl");
     let entry = serde_json::json!({"channel": "PLAN", "msg": plan});
     std::fs::write(&log, format!("{entry}\n")).unwrap();
-    let check = |log: &std::path::Path| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_planner"))
-            .arg("check-plans")
-            .arg(log)
-            .output()
-            .unwrap()
-    };
-    let out = check(&log);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("plan 1: no scene or robot state"));
+    let ran = command_fails(Command::new(planner).arg("check-plans").arg(&log));
+    assert_eq!(ran.status.code(), Some(1));
+    assert!(
+        ran.stdout.contains("plan 1: no scene or robot state"),
+        "{}",
+        ran.stdout
+    );
     std::fs::write(&log, "{not json\n").unwrap();
-    let out = check(&log);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("log.jsonl:1:"));
+    let ran = command_fails(Command::new(planner).arg("check-plans").arg(&log));
+    assert_eq!(ran.status.code(), Some(1));
+    assert!(ran.stderr.contains("log.jsonl:1:"), "{}", ran.stderr);
 }
 
 #[test]

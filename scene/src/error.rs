@@ -3,7 +3,6 @@
 //! Errors are reserved for input that cannot be given a meaning: a scene file that cannot be
 //! read or parsed, a pose that is not finite or not a rotation, a body the scene does not have.
 
-use std::path::PathBuf;
 
 /// Everything that can go wrong in the `scene` library.
 #[derive(Debug, thiserror::Error)]
@@ -16,22 +15,9 @@ pub enum Error {
     #[error("invalid input: {0}")]
     InvalidInput(String),
 
-    /// A file the planner reads (a grasp set, a scene) does not exist.
-    #[error("file not found: {}", path.display())]
-    FileMissing {
-        /// The path that was looked for.
-        path: PathBuf,
-    },
-
-    /// Reading or writing a file failed.
-    #[error("I/O error on {}: {source}", path.display())]
-    Io {
-        /// The file concerned.
-        path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
-    },
+    /// A file that is missing or cannot be read or written.
+    #[error(transparent)]
+    File(#[from] assets::FileError),
 
     /// A name the scene or the task refers to is not in the scene.
     #[error("unknown object '{name}' (the scene has: {known})")]
@@ -46,17 +32,7 @@ pub enum Error {
 /// `Result` with the crate's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// An I/O error on `path`: [`Error::FileMissing`] when the file does not exist, else
-/// [`Error::Io`].
+/// An I/O error on `path` as the crate's error ([`assets::FileError::new`]).
 pub(crate) fn io_error(path: &std::path::Path, source: std::io::Error) -> Error {
-    if source.kind() == std::io::ErrorKind::NotFound {
-        Error::FileMissing {
-            path: path.to_path_buf(),
-        }
-    } else {
-        Error::Io {
-            path: path.to_path_buf(),
-            source,
-        }
-    }
+    Error::File(assets::FileError::new(path, source))
 }

@@ -159,9 +159,11 @@ impl Scene {
 
     /// Writes the scene as TOML.
     pub fn write(&self, path: &Path) -> Result<()> {
-        std::fs::write(path, self.to_toml()).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
+        std::fs::write(path, self.to_toml()).map_err(|source| {
+            Error::File(assets::FileError::Io {
+                path: path.to_path_buf(),
+                source,
+            })
         })
     }
 
@@ -408,7 +410,7 @@ mod tests {
         ));
         assert!(matches!(
             Scene::read(Path::new("/nonexistent/scene.toml")),
-            Err(Error::FileMissing { .. })
+            Err(Error::File(assets::FileError::Missing { .. }))
         ));
     }
 }

@@ -31,7 +31,8 @@ use std::thread;
 use std::time::{Duration, Instant};
 
 use integration_tests::{
-    expect_success, pypi_lcm_gen, python, workspace_root, KillOnDrop, Netns, Ran, TEST_LCM_URL,
+    expect_success, is_root, pypi_lcm_gen, python, workspace_root, KillOnDrop, Netns, Ran,
+    TEST_LCM_URL,
 };
 use serde_json::Value;
 
@@ -138,17 +139,6 @@ fn find_in_path(program: &str) -> Option<PathBuf> {
     std::env::split_paths(&path)
         .map(|d| d.join(program))
         .find(|p| p.is_file())
-}
-
-fn is_root() -> bool {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("Uid:"))
-                .and_then(|l| l.split_whitespace().nth(2).map(|u| u == "0"))
-        })
-        .unwrap_or(false)
 }
 
 /// The lcm-gen scripts/build-java-types uses: Debian's (the same LCM release as lcm.jar) when

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-use integration_tests::{built_bin, workspace_root, KillOnDrop};
+use integration_tests::{built_bin, is_root, workspace_root, KillOnDrop};
 
 /// The binaries copied out of the target directory.
 const BINARIES: [&str; 5] = ["robots", "planner", "executor", "sim_bridge", "lcmtool"];
@@ -37,18 +37,6 @@ const PLAN_ARGS: [&str; 10] = [
     "--place",
     "0.38,0,0.7",
 ];
-
-/// Whether the process runs as root (effective user id 0, from /proc/self/status).
-fn is_root() -> bool {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("Uid:"))
-                .and_then(|l| l.split_whitespace().nth(2).map(|e| e == "0"))
-        })
-        .unwrap_or(false)
-}
 
 /// False, with a message, when the test cannot run for want of root.
 fn can_hide_the_checkout(test: &str) -> bool {

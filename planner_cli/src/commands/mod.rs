@@ -19,17 +19,27 @@ use planner::config::{load_grasp_set, BenchmarkSection, Config};
 
 use crate::cli::ProblemArgs;
 
-/// A progress bar on stderr, redrawn at most every 1 % of the work.
+/// A progress bar on stderr: on a terminal redrawn in place at most every 1 % of the work,
+/// elsewhere (a log file) a line every 10 %.
 pub fn progress_bar(label: String) -> impl Fn(usize, usize) + Sync {
+    use std::io::IsTerminal;
+    // A terminal gets one line redrawn in place; a log file a line every 10 %, so that a
+    // recorded run reads as lines, not as carriage returns.
+    let redraw = std::io::stderr().is_terminal();
+    let step = if redraw { 1 } else { 10 };
     let last = AtomicUsize::new(usize::MAX);
     move |done, total| {
-        let pct = done * 100 / total.max(1);
+        let pct = done * 100 / total.max(1) / step * step;
         if last.swap(pct, Ordering::Relaxed) != pct {
             let bar = "#".repeat(pct / 4) + &" ".repeat(25 - pct / 4);
             let mut e = std::io::stderr().lock();
-            let _ = write!(e, "\r{label} [{bar}] {pct:3}% {done}/{total}");
-            if done == total {
-                let _ = writeln!(e);
+            if redraw {
+                let _ = write!(e, "\r{label} [{bar}] {pct:3}% {done}/{total}");
+                if done == total {
+                    let _ = writeln!(e);
+                }
+            } else {
+                let _ = writeln!(e, "{label} [{bar}] {pct:3}% {done}/{total}");
             }
         }
     }

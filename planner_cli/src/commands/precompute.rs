@@ -125,11 +125,8 @@ pub fn policies(
     if let Some(path) = json_out {
         let doc = json!({"robot": robot, "hand": hand, "spacing": sampling.spacing,
             "rolls": sampling.rolls, "mu": sampling.mu, "rows": rows});
-        std::fs::write(
-            path,
-            serde_json::to_string_pretty(&doc).unwrap_or_default(),
-        )
-        .map_err(|e| crate::Error::InvalidInput(format!("{}: {e}", path.display())))?;
+        std::fs::write(path, serde_json::to_string_pretty(&doc).unwrap_or_default())
+            .map_err(|e| crate::Error::InvalidInput(format!("{}: {e}", path.display())))?;
     }
     Ok(())
 }
