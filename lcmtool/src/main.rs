@@ -232,8 +232,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 let where_ = format!("{} line {}", jsonl.display(), i + 1);
                 let value: serde_json::Value =
                     serde_json::from_str(&line).map_err(|e| Error::Json(where_.clone(), e))?;
-                let (channel, utime, data) = json_to_event(registry, value)
-                    .map_err(|e| Error::Line(where_, Box::new(e)))?;
+                let (channel, utime, data) =
+                    json_to_event(registry, value).map_err(|e| Error::Line(where_, Box::new(e)))?;
                 writer.write(utime, &channel, &data)?;
             }
             writer.finish()?;

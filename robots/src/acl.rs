@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::collision::CollisionModel;
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::model::Model;
 
 /// Why a pair is allowed to collide (not checked).

@@ -8,7 +8,7 @@ use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::query::{self, Ray};
 use parry3d_f64::shape::{Ball, Capsule, Compound, Cuboid, Cylinder, SharedShape};
 
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::model::{Geometry, GeometryShape, Model};
 use crate::Pose;
 

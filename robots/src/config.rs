@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 
 /// One named chain.
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -6,7 +6,7 @@ use parry3d_f64::shape::SharedShape;
 
 use crate::collision::{contact_points, Contact};
 use crate::config::HandConfig;
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::Pose;
 

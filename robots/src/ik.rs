@@ -5,7 +5,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::kinematics::{Chain, ChainSolver};
 use crate::model::{JointKind, Model};
 use crate::puma_ik::{expand_within_limits, PumaDh};
@@ -87,9 +87,7 @@ fn check_pose(p: &Pose) -> Result<()> {
     if !(p.translation.vector.iter().all(|x| x.is_finite())
         && q.coords.iter().all(|x| x.is_finite()))
     {
-        return Err(Error::Input(
-            "target pose has non-finite values".into(),
-        ));
+        return Err(Error::Input("target pose has non-finite values".into()));
     }
     Ok(())
 }

@@ -3,7 +3,7 @@
 use nalgebra::{Quaternion, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::Pose;
 

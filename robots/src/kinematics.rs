@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix6xX, Vector3};
 
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::model::{JointKind, Model};
 use crate::Pose;
 

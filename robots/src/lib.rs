@@ -52,7 +52,7 @@ pub mod robot;
 pub use acl::{AllowedCollisions, AllowedPair, AllowedReason};
 pub use collision::{contact_points, Body, CollisionModel, Contact, Environment, RayHit};
 pub use config::{ChainConfig, HandConfig, RobotConfig};
-pub use error::{Result, Error};
+pub use error::{Error, Result};
 pub use hand::Hand;
 pub use ik::{IkMode, IkOptions, IkSolution};
 pub use kinematics::Chain;

@@ -8,8 +8,8 @@ use serde_json::json;
 
 use robots::json::{joints_to_json, parse_joints, parse_pose, PoseJson};
 use robots::{
-    list_models, load_object, load_robot, AllowedCollisions, IkMode, IkOptions, ModelKind, Result,
-    Error,
+    list_models, load_object, load_robot, AllowedCollisions, Error, IkMode, IkOptions, ModelKind,
+    Result,
 };
 
 /// Where the models come from, for `--help`.

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use nalgebra::{Point3, Vector3};
 
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 
 /// A triangle mesh: vertices and index triples.
 #[derive(Debug, Clone, Default)]

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::mesh::TriMeshData;
 use crate::Pose;
 

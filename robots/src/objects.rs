@@ -8,7 +8,7 @@ use parry3d_f64::query::Ray;
 use parry3d_f64::shape::{Compound, SharedShape};
 
 use crate::collision::{geometry_shape, urdf_to_parry, Body};
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::Pose;
 

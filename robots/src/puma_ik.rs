@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::kinematics::Chain;
 use crate::model::{JointKind, Model};
 use crate::Pose;

@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::objects::ObjectModel;
 use crate::robot::Robot;
 

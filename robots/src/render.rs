@@ -7,7 +7,7 @@ use nalgebra::{Point3, Vector3};
 use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder};
 
 use crate::collision::urdf_to_parry;
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::model::{GeometryShape, Model};
 use crate::Pose;
 

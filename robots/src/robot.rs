@@ -8,7 +8,7 @@ use parry3d_f64::shape::SharedShape;
 use crate::acl::AllowedCollisions;
 use crate::collision::{CollisionModel, Environment};
 use crate::config::RobotConfig;
-use crate::error::{Result, Error};
+use crate::error::{Error, Result};
 use crate::hand::{Hand, LinkContact};
 use crate::ik::{self, IkOptions, IkSolution};
 use crate::kinematics::{Chain, ChainSolver};

@@ -4,7 +4,7 @@ use nalgebra::{Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use robots::ik::pose_error;
-use robots::{load_robot, IkMode, IkOptions, Pose, Robot, Error};
+use robots::{load_robot, Error, IkMode, IkOptions, Pose, Robot};
 
 fn random_chain_config(r: &Robot, chain: &str, rng: &mut ChaCha8Rng) -> Vec<f64> {
     let m = &r.model;

@@ -9,7 +9,7 @@ use std::process::{Command, Stdio};
 use nalgebra::{Matrix4, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use robots::{load_robot, Model, Pose, Error};
+use robots::{load_robot, Error, Model, Pose};
 
 fn random_config(m: &Model, rng: &mut ChaCha8Rng) -> Vec<f64> {
     m.dof_limits()
@@ -274,10 +274,7 @@ fn bad_joint_values_are_errors() {
     assert!(m.link_pose(&m.zero_config(), 10_000).is_err());
     let mut q = m.zero_config();
     q[m.dof_id("r_elbow").unwrap()] = 1.0;
-    assert!(matches!(
-        m.check_limits(&q),
-        Err(Error::OutOfLimits { .. })
-    ));
+    assert!(matches!(m.check_limits(&q), Err(Error::OutOfLimits { .. })));
     assert!(m.config_from_pairs([("no_such_joint", 0.0)], None).is_err());
     assert!(
         m.config_from_pairs([("waist_fixed", 0.0)], None).is_err(),

@@ -3,7 +3,6 @@
 //! Errors are reserved for input that cannot be given a meaning: a scene file that cannot be
 //! read or parsed, a pose that is not finite or not a rotation, a body the scene does not have.
 
-
 /// Everything that can go wrong in the `scene` library.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
