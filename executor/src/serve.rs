@@ -13,7 +13,7 @@
 //! The process runs until it is killed (SIGTERM/SIGINT end it at once; it holds no file or
 //! other state that would need a clean shutdown), or until a thread fails.
 
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, Sender, TryRecvError, TrySendError};
 use executor::control_loop::{period_of, ControlLoop};
@@ -70,12 +70,6 @@ enum Input {
 enum Output {
     State(Box<RobotState>),
     Status(Box<ExecutorStatus>),
-}
-
-fn utime_now() -> i64 {
-    SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |d| i64::try_from(d.as_micros()).unwrap_or(i64::MAX))
 }
 
 /// Runs the executor until it is killed or a thread fails.
@@ -271,7 +265,7 @@ fn control_loop(
         let status_due = last_status.is_none_or(|t| now >= t + status_period);
         if !updates.is_empty() || status_due {
             let p99 = control.stats().p99_us();
-            let utime = utime_now();
+            let utime = lcm::utime_now();
             if updates.is_empty() {
                 let m = crate::messages::status(service.status(), period_us, p99, utime);
                 send(Output::Status(Box::new(m)), &mut dropped)?;
@@ -283,7 +277,7 @@ fn control_loop(
             last_status = Some(now);
         }
         if next_state.is_none_or(|t| now >= t) {
-            let m = crate::messages::robot_state(service.robot(), utime_now());
+            let m = crate::messages::robot_state(service.robot(), lcm::utime_now());
             send(Output::State(Box::new(m)), &mut dropped)?;
             // Keep the schedule; after a stall, skip the publications it missed.
             let mut next = next_state.unwrap_or(now) + state_period;

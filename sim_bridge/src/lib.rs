@@ -19,9 +19,9 @@
 //! ```
 //!
 //! ```
-//! use sim_bridge::mocap::{Mocap, MocapOptions, RobotStateInput, World, WorldOptions};
+//! use sim_bridge::mocap::{Mocap, MocapOptions, RobotStateInput, SimWorld, WorldOptions};
 //! # let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../planner/scenes");
-//! let mut world = World::from_scene_file(&scenes.join("trash_can.toml"), WorldOptions::default())?;
+//! let mut world = SimWorld::from_scene_file(&scenes.join("trash_can.toml"), WorldOptions::default())?;
 //! // The right hand takes object 1, then the elbow bends: object 1 follows the palm.
 //! let state = |elbow: f64, held: &str| RobotStateInput {
 //!     joint_names: vec!["r_elbow".into()],

@@ -25,7 +25,7 @@ use crossbeam_channel::RecvTimeoutError;
 use lcm::Message;
 use lcmtypes::channels;
 use lcmtypes::grasp::{MocapScene, RobotState};
-use sim_bridge::mocap::{FallModel, Mocap, MocapOptions, World, WorldEvent, WorldOptions};
+use sim_bridge::mocap::{FallModel, Mocap, MocapOptions, SimWorld, WorldEvent, WorldOptions};
 use sim_bridge::replay::{looped_seq, ReplaySchedule};
 use sim_bridge::{Error, Result};
 
@@ -200,7 +200,7 @@ fn log_events(events: &[WorldEvent]) {
 }
 
 fn handle_state(
-    world: &mut World,
+    world: &mut SimWorld,
     item: std::result::Result<lcm::Received<RobotState>, lcm::DecodeFailure>,
     stats: &mut PlayStats,
 ) {
@@ -242,7 +242,7 @@ fn play(args: &PlayArgs) -> Result<()> {
         }
     }
     let mocap = Mocap::new(args.mocap)?;
-    let mut world = World::from_scene_file(
+    let mut world = SimWorld::from_scene_file(
         &args.scenario,
         WorldOptions {
             fall: args.fall,

@@ -1,11 +1,11 @@
 //! The simulated world a motion-capture system would see, and the frames it reports.
 //!
-//! [`World`] holds every body of a scenario with its pose. Robot states
-//! ([`World::apply_robot_state`]) move the robot's joints, and the bodies the hands hold move
+//! [`SimWorld`] holds every body of a scenario with its pose. Robot states
+//! ([`SimWorld::apply_robot_state`]) move the robot's joints, and the bodies the hands hold move
 //! with them by the stack's one held-object rule, [`FollowedObject`]: a body keeps the pose it
 //! had relative to the palm of the first hand that took it; when that hand lets go, it passes
 //! to the next holder where it is. A body no hand holds any longer falls straight down
-//! ([`World::step`], [`FallModel`]) onto the first resting body below it, or the floor
+//! ([`SimWorld::step`], [`FallModel`]) onto the first resting body below it, or the floor
 //! ([`crate::fall`]). [`Mocap`] turns the world into numbered frames, with seeded Gaussian
 //! noise on the positions and seeded dropped frames.
 
@@ -32,7 +32,7 @@ pub const GRAVITY: f64 = 9.81;
 pub enum FallModel {
     /// Straight down from rest with this acceleration (m/s²), until it lands.
     Gravity(f64),
-    /// Straight onto its resting place at the next [`World::step`].
+    /// Straight onto its resting place at the next [`SimWorld::step`].
     Instant,
 }
 
@@ -184,7 +184,7 @@ struct RobotInWorld {
 
 /// Every body of a scenario, the robot's joints, and what the hands hold.
 #[derive(Debug, Clone)]
-pub struct World {
+pub struct SimWorld {
     bodies: Vec<WorldBody>,
     robot: Option<RobotInWorld>,
     options: WorldOptions,
@@ -207,10 +207,10 @@ fn check_options(options: &WorldOptions) -> Result<()> {
     Ok(())
 }
 
-impl World {
+impl SimWorld {
     /// Loads the models of a scenario (the robot base's is a robot, the others objects) and
     /// puts every body at rest at its pose; the robot's joints start at zero.
-    pub fn from_scene(scene: &Scene, options: WorldOptions) -> Result<World> {
+    pub fn from_scene(scene: &Scene, options: WorldOptions) -> Result<SimWorld> {
         check_options(&options)?;
         scene.check()?;
         let mut cache: HashMap<String, ObjectModel> = HashMap::new();
@@ -242,7 +242,7 @@ impl World {
                 fall_speed: None,
             });
         }
-        Ok(World {
+        Ok(SimWorld {
             bodies,
             robot,
             options,
@@ -250,8 +250,8 @@ impl World {
     }
 
     /// Reads a scenario file (the planner's scene TOML) and loads it.
-    pub fn from_scene_file(path: &Path, options: WorldOptions) -> Result<World> {
-        World::from_scene(&Scene::read(path)?, options)
+    pub fn from_scene_file(path: &Path, options: WorldOptions) -> Result<SimWorld> {
+        SimWorld::from_scene(&Scene::read(path)?, options)
     }
 
     /// Every body, in the scenario's order.
@@ -569,7 +569,7 @@ pub struct Frame {
     pub bodies: Vec<FrameBody>,
 }
 
-/// The capture system: frames of a [`World`] with noise and drops.
+/// The capture system: frames of a [`SimWorld`] with noise and drops.
 ///
 /// Each frame's random draws come from their own ChaCha8 stream (seed, stream = frame
 /// number), so frame `seq` is the same whatever frames were captured before it: a run is
@@ -614,7 +614,7 @@ impl Mocap {
     }
 
     /// Frame `seq` of the world as it is now; `None` when that frame is dropped.
-    pub fn capture(&self, world: &World, seq: u64) -> Option<Frame> {
+    pub fn capture(&self, world: &SimWorld, seq: u64) -> Option<Frame> {
         let mut rng = self.rng(seq);
         // The drop draw comes first, so the drops do not depend on the noise.
         if rng.gen::<f64>() < self.options.drop_probability {

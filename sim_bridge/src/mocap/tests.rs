@@ -16,8 +16,8 @@ fn trash_can_scene() -> Scene {
     scene
 }
 
-fn trash_can_world(fall: FallModel) -> World {
-    World::from_scene(
+fn trash_can_world(fall: FallModel) -> SimWorld {
+    SimWorld::from_scene(
         &trash_can_scene(),
         WorldOptions {
             fall,
@@ -27,13 +27,13 @@ fn trash_can_world(fall: FallModel) -> World {
     .unwrap()
 }
 
-fn z(world: &World, name: &str) -> f64 {
+fn z(world: &SimWorld, name: &str) -> f64 {
     world.body(name).unwrap().pose().translation.vector.z
 }
 
 /// Steps at 100 Hz until nothing falls (at most `max_s` seconds); the events and the
 /// time it took.
-fn settle(world: &mut World, max_s: f64) -> (Vec<WorldEvent>, f64) {
+fn settle(world: &mut SimWorld, max_s: f64) -> (Vec<WorldEvent>, f64) {
     let mut events = Vec::new();
     let mut t = 0.0;
     while world.is_falling() && t < max_s {
