@@ -9,7 +9,7 @@
 //!   models it was computed for, and a cache directory keyed by hand, object and parameters.
 //! - [`precompute`]: N·R·M candidates from ray-grid surface samples, run through the policy
 //!   in parallel, scored by [`force_closure`], kept in a [`GraspSet`]; and the centre-approach
-//!   policy of the paper's reference [1] for comparison.
+//!   policy of the paper's reference \[1\] for comparison.
 //! - [`error`]: the crate's one error type.
 //!
 //! Nothing here knows scenes, motion or messages. Conventions and the file layout are

@@ -16,8 +16,8 @@ use robots::Robot;
 use serde::Serialize;
 
 use crate::motion::plan_reach;
+use crate::params::PlannerParams;
 use crate::ranking::rank;
-use crate::task_plan::PlannerParams;
 use crate::validation::GraspProblem;
 use crate::Result;
 use grasp::grasp_set::GraspSet;

@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use serde::Deserialize;
 
-use crate::task_plan::PlannerParams;
+use crate::params::PlannerParams;
 use crate::{Error, Result};
 use grasp::grasp_set::GraspSet;
 use grasp::precompute::model_hashes;

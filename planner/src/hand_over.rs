@@ -11,8 +11,9 @@ use crate::motion::{
     chain_dofs, connect, end_of, moved, palm_ik, pick_dofs, pregrasp_palm, straight, with_dofs,
     Steps,
 };
+use crate::params::PlannerParams;
 use crate::pick::{deliver, pick_up, plan_in_rank_order, retreat, Grip, Planned};
-use crate::task_plan::{Destination, PlannerParams, TaskPlan};
+use crate::task_plan::{Destination, TaskPlan};
 use crate::validation::{GraspProblem, ValidGrasp};
 use crate::{Error, Result};
 use grasp::grasp_set::{Grasp, GraspSet};
@@ -94,7 +95,7 @@ pub(crate) const HAND_OVER_TRIES: usize = 12;
 pub(crate) const HAND_OVER_TRIES_PER_POSE: usize = 2;
 
 /// Plans a hand-over; see [`HandOverTask`]. The giving hand's grasps are taken in rank order
-/// as in [`plan_pick`]; for each, the hand-over poses with the giving palm facing the taking
+/// as in [`plan_pick`](crate::pick::plan_pick); for each, the hand-over poses with the giving palm facing the taking
 /// hand come first, and the taking hand's grasps are those valid at the destination too
 /// (so that it can put the object down as it holds it), facing the giving hand first.
 pub fn plan_hand_over(

@@ -26,11 +26,13 @@ pub mod distance_map;
 pub mod error;
 pub mod hand_over;
 pub mod motion;
+pub mod params;
 pub mod pick;
 pub mod plan_replay;
 pub mod ranking;
 pub mod rrt;
 pub mod scoring;
+pub mod task;
 pub mod task_plan;
 pub mod validation;
 

@@ -6,44 +6,11 @@ use nalgebra::{Translation3, Vector3};
 use robots::{IkMode, IkOptions, Pose, Robot};
 
 use crate::collision_world::CollisionWorld;
+use crate::params::{MotionParams, PlannerParams};
 use crate::rrt::{self, JointBounds, RrtParams};
-use crate::task_plan::PlannerParams;
 use crate::validation::{GraspProblem, ValidGrasp};
 use crate::{Error, Result};
 use plan::{Action, Step, Trajectory};
-
-/// Settings of the motion part of a plan.
-#[derive(Debug, Clone)]
-pub struct MotionParams {
-    /// RRT-Connect settings.
-    pub rrt: RrtParams,
-    /// The pre-grasp pose backs the palm off along −P_d by this much, metres.
-    pub pregrasp_distance: f64,
-    /// How high the object is lifted (and lowered onto a place pose), metres.
-    pub lift_height: f64,
-    /// Clearance of a dropped object's lowest point above the container's rim, metres.
-    pub drop_clearance: f64,
-    /// Fraction of each joint's velocity limit the trajectories use.
-    pub speed_scale: f64,
-    /// Largest joint change between trajectory points, radians.
-    pub max_joint_step: f64,
-    /// Valid grasps tried before a pick fails.
-    pub max_grasps: usize,
-}
-
-impl Default for MotionParams {
-    fn default() -> Self {
-        MotionParams {
-            rrt: RrtParams::default(),
-            pregrasp_distance: 0.06,
-            lift_height: 0.06,
-            drop_clearance: 0.04,
-            speed_scale: 0.5,
-            max_joint_step: 0.05,
-            max_grasps: 10,
-        }
-    }
-}
 
 /// A motion through joint-space waypoints of some joints.
 pub(crate) struct Motion {

@@ -21,8 +21,9 @@ use crate::collision_world::{CollisionWorld, HeldObject};
 use crate::motion::{
     chain_dofs, connect, end_of, moved, palm_ik, plan_reach, pregrasp_palm, straight, Motion, Steps,
 };
+use crate::params::PlannerParams;
 use crate::ranking::rank;
-use crate::task_plan::{ChosenGrasp, Destination, PlannerParams, StageTimes, TaskPlan};
+use crate::task_plan::{ChosenGrasp, Destination, StageTimes, TaskPlan};
 use crate::validation::{GraspProblem, ValidGrasp};
 use crate::{Error, Result};
 use grasp::grasp_set::{Grasp, GraspSet};

@@ -4,8 +4,8 @@
 use std::time::Instant;
 
 use crate::distance_map::{self, DistanceMap};
+use crate::params::PlannerParams;
 use crate::scoring::{score_grasps, GraspScore};
-use crate::task_plan::PlannerParams;
 use crate::validation::GraspProblem;
 use crate::Result;
 

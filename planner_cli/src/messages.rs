@@ -5,8 +5,9 @@ use crate::Error;
 use lcmtypes::grasp::{Plan, PlanStep, RobotState, TaskRequest};
 use lcmtypes::plan_message;
 use plan::Step;
+use planner::task::{Goal, Task};
+use planner::task_plan::Destination;
 use planner::task_plan::TaskPlan;
-use planner::task_plan::{Destination, Goal, Task};
 use scene::scene::{BodyKind, Scene, SceneBody};
 
 /// The steps of a plan message; an error names the first step that is malformed.

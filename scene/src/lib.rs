@@ -1,7 +1,7 @@
 //! Scenes of "Grasp Planning in Complex Scenes" (Berenson et al., 2007): what stands where.
 //!
 //! - [`scene`]: scene files (TOML): the robot's base, target objects, obstacles, the table,
-//!   containers, an optional place target; [`PlanningScene`](scene::PlanningScene), a scene
+//!   containers, an optional place target; [`PlanningScene`], a scene
 //!   turned into collision shapes around one target.
 //! - [`scene_generator`]: the paper's random benchmark scenes (section IV-A).
 //! - [`object_follow`]: how an object moves with the hands that hold it, the one rule of the

@@ -87,7 +87,7 @@ pub fn load(p: &ProblemArgs) -> crate::Result<Loaded> {
     let cfg = p.setup.config()?;
     let robot = robots::load_robot(&p.robot)?;
     let scene = Scene::read(&p.scene)?;
-    let hand = planner::task_plan::hand_or_first(&robot, p.hand.as_deref())?;
+    let hand = planner::task::hand_or_first(&robot, p.hand.as_deref())?;
     let model = &scene.body(&p.object)?.model;
     let set = load_grasp_set(&p.setup.grasps()?, &p.robot, &hand, model)?;
     let chain = p

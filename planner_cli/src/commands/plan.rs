@@ -3,7 +3,8 @@
 
 use ::scene::scene::Scene;
 use planner::config::load_grasp_set;
-use planner::task_plan::{Destination, Goal, GraspSets, Task};
+use planner::task::{Goal, GraspSets, Task};
+use planner::task_plan::Destination;
 use std::f64::consts::PI;
 
 use crate::cli::{ProblemArgs, TaskKind};

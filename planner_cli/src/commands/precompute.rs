@@ -1,5 +1,5 @@
 //! `planner precompute` (a grasp set) and `planner policies` (the surface-normal policy
-//! against reference [1]'s centre-approach policy).
+//! against reference \[1\]'s centre-approach policy).
 
 use std::path::Path;
 
