@@ -92,9 +92,12 @@ def nan3():
 
 
 def check_plans(planner, log_path):
-    """Replays every plan of the log with `planner check-plans` (the robots crate's collision
-    queries, from the robot state and scene received before each plan); prints its verdicts
-    and returns whether every trajectory was collision-free and within the limits."""
+    """Checks the whole log with `planner check-plans`, the one log checker (docs/stack.md):
+    every robot state within the joint limits, the motion between consecutive ones within
+    the velocity limits, and every plan replayed with the robots crate's collision queries
+    from the robot state and scene received before it and against the fixed bodies of the
+    scene frames received while it ran; prints its lines (one per problem, then its summary)
+    and returns whether it found no problem."""
     import subprocess
     r = subprocess.run([planner, "check-plans", log_path], capture_output=True, text=True)
     for line in (r.stdout + r.stderr).splitlines():

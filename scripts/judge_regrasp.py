@@ -9,8 +9,10 @@ hand, then to the left hand, then detach it from the right hand, then from the l
 robot states show that order (right only, both, left only, neither) and the object held
 throughout by the hand that holds it; in the last motion-capture frame the object is upside
 down (its z axis within 10 degrees of straight down) with its frame inside the scenario's
-target rectangle, resting at the place height (within 1 cm); every trajectory is collision-free and within the
-limits (`planner check-plans` replays the plan from the log).
+target rectangle, resting at the place height (within 1 cm); the log passes `planner
+check-plans` (robot states within the joint and velocity limits, the plan replayed
+collision-free and within the limits, against the scene before it and those during its
+execution).
 """
 import math
 import sys

@@ -6,8 +6,9 @@ usage: judge_trash_can.py LOG.jsonl SCENE.toml PLANNER_BINARY
 
 Success: both objects end inside the trash can (last motion-capture frame), each plan was
 completed by the executor, each object was held by the hand from its attach step to its
-release (every robot state in between names it), and every trajectory is collision-free and
-within the limits (`planner check-plans` replays each plan from the log).
+release (every robot state in between names it), and the log passes `planner check-plans`
+(robot states within the joint and velocity limits, each plan replayed collision-free and
+within the limits from the log, against the scene before it and those during its execution).
 """
 import sys
 import tomllib

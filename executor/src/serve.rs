@@ -242,6 +242,10 @@ fn control_loop(
     };
     loop {
         let tick = control.wait();
+        // The robot's state is advanced to this instant: its messages carry this stamp, not the
+        // time they are built at (which lags by the work of the tick), so that |Δq| / Δutime
+        // between two ROBOT_STATEs is the robot's real speed.
+        let tick_utime = lcm::utime_now();
         service.tick(tick.since_last.unwrap_or(period).as_secs_f64());
         for _ in 0..MAX_INPUTS_PER_TICK {
             match inputs.try_recv() {
@@ -265,7 +269,7 @@ fn control_loop(
         let status_due = last_status.is_none_or(|t| now >= t + status_period);
         if !updates.is_empty() || status_due {
             let p99 = control.stats().p99_us();
-            let utime = lcm::utime_now();
+            let utime = tick_utime;
             if updates.is_empty() {
                 let m = crate::messages::status(service.status(), period_us, p99, utime);
                 send(Output::Status(Box::new(m)), &mut dropped)?;
@@ -277,7 +281,7 @@ fn control_loop(
             last_status = Some(now);
         }
         if next_state.is_none_or(|t| now >= t) {
-            let m = crate::messages::robot_state(service.robot(), lcm::utime_now());
+            let m = crate::messages::robot_state(service.robot(), tick_utime);
             send(Output::State(Box::new(m)), &mut dropped)?;
             // Keep the schedule; after a stall, skip the publications it missed.
             let mut next = next_state.unwrap_or(now) + state_period;

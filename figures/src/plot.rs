@@ -496,7 +496,8 @@ mod tests {
     }
 
     #[test]
-    fn stats_of_four_values_match_numpy_linear() {
+    fn stats_of_four_values() {
+        // numpy.percentile([1, 2, 3, 4], [25, 50, 75]) == [1.75, 2.5, 3.25] (linear method)
         let s = box_stats(&[4.0, 2.0, 1.0, 3.0]).unwrap();
         assert!(approx(s.min, 1.0));
         assert!(approx(s.q1, 1.75));
@@ -505,6 +506,107 @@ mod tests {
         assert!(approx(s.max, 4.0));
         assert!(approx(s.mean, 2.5));
         assert_eq!(s.n, 4);
+    }
+
+    /// The Python interpreter, by the rule of the whole workspace (the same as
+    /// `integration_tests::python` in `tests/src/lib.rs`): `$PYTHON` when set and not empty,
+    /// else the workspace's venv `build/venv/bin/python` when it exists, else `python3`.
+    fn python() -> PathBuf {
+        if let Some(p) = std::env::var_os("PYTHON").filter(|p| !p.is_empty()) {
+            return PathBuf::from(p);
+        }
+        let venv = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../build/venv/bin/python");
+        if venv.exists() {
+            return venv;
+        }
+        PathBuf::from("python3")
+    }
+
+    /// numpy's min, 25th, 50th and 75th percentiles (its default, linear method), max and
+    /// mean of each line of numbers of `input`, as the lines of its stdout.
+    const NUMPY_STATS: &str = r#"
+import sys
+import numpy as np
+for line in sys.stdin:
+    v = np.array([float(x) for x in line.split()])
+    q1, med, q3 = np.percentile(v, [25, 50, 75])
+    print(" ".join(repr(float(x)) for x in (v.min(), q1, med, q3, v.max(), v.mean())))
+"#;
+
+    #[test]
+    fn stats_match_numpy_percentile() {
+        use std::io::Write;
+        use std::process::{Command, Stdio};
+        // Sizes 1 to 12 (odd and even, every rank position), repeated values, a spread over
+        // decades, and the benchmark's shape (many small counts, a few large ones).
+        let mut sets: Vec<Vec<f64>> = (1..=12)
+            .map(|n| {
+                (0..n)
+                    .map(|i| ((i * 7 + 3) % 11) as f64 * 1.5 + 0.25)
+                    .collect()
+            })
+            .collect();
+        sets.push(vec![3.0, 3.0, 3.0, 1.0, 3.0]);
+        sets.push(vec![1.0, 10.0, 100.0, 1000.0, 10000.0, 0.1]);
+        sets.push(
+            (0..97)
+                .map(|i| 1.0 + ((i * i * 31) % 23) as f64 * (1 + i / 40) as f64)
+                .collect(),
+        );
+        for g in sample_groups() {
+            sets.extend([g.naive, g.scored].into_iter().filter(|v| !v.is_empty()));
+        }
+        let input: String = sets
+            .iter()
+            .map(|v| {
+                let mut line = v
+                    .iter()
+                    .map(|x| format!("{x:?}"))
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                line.push('\n');
+                line
+            })
+            .collect();
+        let py = python();
+        let mut child = Command::new(&py)
+            .args(["-c", NUMPY_STATS])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("{} not found ({e}): install python3 and numpy (scripts/install-deps makes build/venv)", py.display()));
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(input.as_bytes())
+            .unwrap();
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "numpy failed with {} (install numpy: scripts/install-deps): {}",
+            py.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), sets.len(), "numpy answered {text}");
+        for (v, line) in sets.iter().zip(lines) {
+            let want: Vec<f64> = line.split(' ').map(|x| x.parse().unwrap()).collect();
+            let s = box_stats(v).unwrap();
+            let got = [s.min, s.q1, s.median, s.q3, s.max, s.mean];
+            for (what, (g, w)) in ["min", "q1", "median", "q3", "max", "mean"]
+                .iter()
+                .zip(got.iter().zip(&want))
+            {
+                assert!(
+                    (g - w).abs() <= 1e-12 * w.abs().max(1.0),
+                    "{what} of {v:?}: ours {g}, numpy {w}"
+                );
+            }
+            assert_eq!(s.n, v.len());
+        }
     }
 
     #[test]

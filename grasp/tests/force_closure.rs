@@ -450,11 +450,19 @@ fn epsilon_agrees_with_lp_on_random_sets() {
     assert!(boundary <= 3, "{boundary} boundary cases");
 }
 
+/// The Python interpreter, by the rule of the whole workspace (the same as
+/// `integration_tests::python` in `tests/src/lib.rs`, which this crate cannot depend on):
+/// `$PYTHON` when set and not empty, else the workspace's venv `build/venv/bin/python` when it
+/// exists, else `python3` from `PATH`.
 fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("PYTHON") {
+    if let Some(p) = std::env::var_os("PYTHON").filter(|p| !p.is_empty()) {
         return PathBuf::from(p);
     }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../build/venv/bin/python")
+    let venv = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../build/venv/bin/python");
+    if venv.exists() {
+        return venv;
+    }
+    PathBuf::from("python3")
 }
 
 const SCIPY_EPSILON: &str = r#"
@@ -615,4 +623,219 @@ fn nearly_flat_sets_are_results_not_errors() {
         let q = epsilon_of_wrenches(&w).unwrap();
         assert!((q.epsilon - base).abs() < 10f64.powi(-exp) * 10.0 + 1e-12);
     }
+}
+
+/// A set read back from the peer: ε, affine dimension, ε with the cones turned by half a step,
+/// the wrenches.
+struct PeerEpsilon {
+    epsilon: f64,
+    hull_dim: usize,
+    epsilon_half_step: f64,
+    q12: bool,
+    support: f64,
+    wrenches: Vec<Wrench>,
+}
+
+/// Grasps taken from each shipped grasp-set file.
+const PER_FILE: usize = 12;
+/// Relative agreement of ε with the stored ε that most grasps meet ...
+const TIGHT: f64 = 1e-6;
+/// ... this share of them (93 % do: 101 of the 108) ...
+const TIGHT_SHARE: f64 = 0.9;
+/// ... and that every grasp meets. The rest differ by up to 2e-5 (9.8e-4 for one set where
+/// scipy's Qhull needs option Q12): contacts on flat faces give nearly coplanar wrenches, and
+/// scipy's Qhull and the qhull crate's Qhull 2020.2 merge them into different facets.
+const LOOSE: f64 = 2e-3;
+
+/// ε from first principles on the shipped grasp sets: for `PER_FILE` grasps of each file in
+/// planner/grasps/ (evenly spaced through the file), `tests/peers/epsilon_from_contacts.py`
+/// builds the friction cones and wrenches with numpy from the header's μ, cone edges, centre and
+/// ρ and the grasp's stored contacts alone, following docs/force-closure.md, and computes ε with
+/// scipy's ConvexHull. It must equal the stored ε to a relative `TIGHT` for `TIGHT_SHARE` of
+/// the grasps and to `LOOSE` for all. The same contact sets
+/// without their first or their last contact give sets with and without force closure; on all
+/// of them the LP verdict (`lp_force_closure` on the peer's wrenches) must agree with the peer's
+/// ε > 0 (sets with 0 < ε < 1e-9 are not judged).
+#[test]
+fn stored_epsilon_matches_first_principles() {
+    let py = python();
+    let probe = Command::new(&py)
+        .args(["-c", "import numpy, scipy.spatial"])
+        .output();
+    match probe {
+        Ok(out) if out.status.success() => {}
+        Ok(out) => panic!(
+            "{} cannot import numpy and scipy ({}); install them with `{} -m pip install numpy \
+             scipy` or set PYTHON",
+            py.display(),
+            String::from_utf8_lossy(&out.stderr).trim(),
+            py.display()
+        ),
+        Err(e) => panic!(
+            "Python not found at {} ({e}); create build/venv (scripts/install-deps) or set PYTHON",
+            py.display()
+        ),
+    }
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let peer = root.join("tests/peers/epsilon_from_contacts.py");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root.join("planner/grasps"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "grasps"))
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 9, "{files:?}");
+    let dir = tempfile::tempdir().unwrap();
+    let (mut full, mut lp_yes, mut lp_no, mut boundary) = (0, 0, 0, 0);
+    let (mut max_rel, mut max_wrench_diff, mut max_phase_rel) = (0.0f64, 0.0f64, 0.0f64);
+    let mut tight = 0;
+    let mut outliers = Vec::new();
+    for file in &files {
+        let set = grasp::GraspSet::read_from(file, None, None).unwrap();
+        let h = &set.header;
+        let params = ForceClosureParams::new(h.center_of_mass, h.torque_scale)
+            .with_mu(h.mu)
+            .with_cone_edges(h.cone_edges as usize);
+        let n = set.grasps.len();
+        let picked: Vec<usize> = (0..n.min(PER_FILE))
+            .map(|i| i * n / n.min(PER_FILE))
+            .collect();
+        // (contacts, stored ε if a whole grasp)
+        let mut sets: Vec<(Vec<Contact>, Option<f64>)> = Vec::new();
+        let mut grasp_of = Vec::new();
+        for &g in &picked {
+            let grasp = &set.grasps[g];
+            let contacts: Vec<Contact> = grasp
+                .contacts
+                .iter()
+                .map(|c| Contact::new(c.point, c.normal))
+                .collect();
+            sets.push((contacts.clone(), Some(grasp.epsilon)));
+            grasp_of.push(g);
+            // Without its first contact, and without its last: sets with and without force
+            // closure for the LP comparison.
+            if contacts.len() > 1 {
+                for drop in [0, contacts.len() - 1] {
+                    let mut fewer = contacts.clone();
+                    fewer.remove(drop);
+                    sets.push((fewer, None));
+                    grasp_of.push(g);
+                }
+            }
+        }
+        let input = dir.path().join("contacts.txt");
+        let mut f = std::fs::File::create(&input).unwrap();
+        let com = h.center_of_mass;
+        writeln!(
+            f,
+            "{:?} {} {:?} {:?} {:?} {:?}",
+            h.mu, h.cone_edges, com.x, com.y, com.z, h.torque_scale
+        )
+        .unwrap();
+        for (contacts, _) in &sets {
+            let mut line = contacts.len().to_string();
+            for c in contacts {
+                for v in c.point.coords.iter().chain(c.normal.iter()) {
+                    line.push_str(&format!(" {v:?}"));
+                }
+            }
+            writeln!(f, "{line}").unwrap();
+        }
+        drop(f);
+        let out = Command::new(&py).arg(&peer).arg(&input).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            file.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let peer_sets: Vec<PeerEpsilon> = String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let v: Vec<&str> = l.split_whitespace().collect();
+                let nums: Vec<f64> = v[5..].iter().map(|x| x.parse().unwrap()).collect();
+                PeerEpsilon {
+                    epsilon: v[0].parse().unwrap(),
+                    hull_dim: v[1].parse().unwrap(),
+                    epsilon_half_step: v[2].parse().unwrap(),
+                    q12: v[3] == "1",
+                    support: v[4].parse().unwrap(),
+                    wrenches: nums.chunks(6).map(Vector6::from_column_slice).collect(),
+                }
+            })
+            .collect();
+        assert_eq!(peer_sets.len(), sets.len(), "{}", file.display());
+        for (k, ((contacts, stored), p)) in sets.iter().zip(&peer_sets).enumerate() {
+            let what = format!("{} set {k} ({} contacts)", file.display(), contacts.len());
+            // Diagnostic: the peer's wrenches are ours (same convention, same order).
+            let ours = contact_wrenches(contacts, &params).unwrap();
+            assert_eq!(ours.len(), p.wrenches.len(), "{what}");
+            for (a, b) in ours.iter().zip(&p.wrenches) {
+                max_wrench_diff = max_wrench_diff.max((a - b).amax());
+            }
+            if let Some(stored) = stored {
+                full += 1;
+                assert!(
+                    *stored > 0.0,
+                    "{what}: a stored grasp without force closure"
+                );
+                assert_eq!(p.hull_dim, 6, "{what}");
+                let rel = (p.epsilon - stored).abs() / stored;
+                max_rel = max_rel.max(rel);
+                assert!(
+                    rel <= LOOSE,
+                    "{what}: stored ε {stored}, from first principles {}",
+                    p.epsilon
+                );
+                // The peer's ε is its own support function along its nearest facet's normal
+                // (its facets are the hull's, not merged away from the points).
+                assert!((p.support - p.epsilon).abs() <= 1e-9 * stored, "{what}");
+                if rel <= TIGHT {
+                    tight += 1;
+                } else {
+                    outliers.push(format!(
+                        "{} grasp {} ({} contacts{}): relative {rel:.1e}",
+                        file.file_name().unwrap().to_string_lossy(),
+                        grasp_of[k],
+                        contacts.len(),
+                        if p.q12 { ", scipy needed Q12" } else { "" }
+                    ));
+                }
+                max_phase_rel = max_phase_rel.max((p.epsilon_half_step - stored).abs() / stored);
+            }
+            let lp = lp_force_closure(&p.wrenches).unwrap();
+            if p.epsilon > 0.0 && p.epsilon < 1e-9 {
+                boundary += 1;
+                continue;
+            }
+            assert_eq!(
+                lp.is_force_closure,
+                p.epsilon > 0.0,
+                "{what}: LP margin {} vs ε {}",
+                lp.margin,
+                p.epsilon
+            );
+            if lp.is_force_closure {
+                lp_yes += 1;
+            } else {
+                lp_no += 1;
+            }
+        }
+    }
+    eprintln!(
+        "{full} stored grasps of {} files: ε from first principles within a relative {max_rel:.1e} \
+         of the stored ε; wrenches differ from ours by at most {max_wrench_diff:.1e}; cones \
+         turned by half an edge step change ε by up to {:.1} %; LP verdicts: {lp_yes} force \
+         closure, {lp_no} not, {boundary} boundary",
+        files.len(),
+        100.0 * max_phase_rel
+    );
+    eprintln!("grasps beyond a relative {TIGHT:e}: {outliers:#?}");
+    assert!(full >= 9 * PER_FILE, "{full} grasps");
+    assert!(
+        tight as f64 >= TIGHT_SHARE * full as f64,
+        "only {tight} of {full} grasps within a relative {TIGHT:e}"
+    );
+    assert!(lp_yes >= 50 && lp_no >= 20, "yes {lp_yes}, no {lp_no}");
 }

@@ -390,3 +390,88 @@ fn model_hashes_of_files() {
         Err(Error::File(assets::FileError::Missing { .. }))
     ));
 }
+
+/// `text` with every LF turned into CR LF, as a checkout with `core.autocrlf=true` writes it
+/// (which `.gitattributes` prevents for the model files).
+fn crlf(text: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(text.len() + text.len() / 20);
+    for &b in text {
+        if b == b'\n' {
+            out.push(b'\r');
+        }
+        out.push(b);
+    }
+    out
+}
+
+#[test]
+fn a_crlf_copy_of_a_model_is_refused_by_the_shipped_grasp_set() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let shipped = root.join("planner/grasps/hrp2_right_object1.grasps");
+    // The shipped set was computed for the shipped models: their hashes (as the planner
+    // computes them, grasp::precompute::model_hashes) are the ones in its header.
+    let (hand_hash, object_hash) = grasp::precompute::model_hashes("hrp2", "object1").unwrap();
+    let set = GraspSet::read_from(&shipped, Some(hand_hash), Some(object_hash)).unwrap();
+    assert!(!set.grasps.is_empty());
+    let urdf = std::fs::read(root.join("robots/models/objects/object1.urdf")).unwrap();
+    assert_eq!(hash_bytes(&urdf), object_hash, "the shipped object1.urdf");
+    assert!(
+        !urdf.contains(&b'\r'),
+        "robots/models/objects/object1.urdf has CR bytes: check .gitattributes"
+    );
+
+    // The same URDF with CRLF line ends: another hash, and the set refuses it with a hash
+    // mismatch naming the file, the model and both hashes.
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("object1.urdf");
+    std::fs::write(&copy, crlf(&urdf)).unwrap();
+    let crlf_hash = grasp::grasp_set::hash_file(&copy).unwrap();
+    assert_ne!(crlf_hash, object_hash);
+    let err = GraspSet::read_from(&shipped, Some(hand_hash), Some(crlf_hash)).unwrap_err();
+    match &err {
+        Error::HashMismatch {
+            path,
+            model,
+            expected,
+            found,
+        } => {
+            assert_eq!(path, &shipped);
+            assert_eq!(*model, HashedModel::Object);
+            assert_eq!(*expected, grasp::grasp_set::hex(&crlf_hash));
+            assert_eq!(*found, grasp::grasp_set::hex(&object_hash));
+        }
+        other => panic!("expected a hash mismatch, got {other:?}"),
+    }
+    let text = err.to_string();
+    assert!(
+        text.contains("hrp2_right_object1.grasps")
+            && text.contains("object model hash mismatch")
+            && text.contains(&grasp::grasp_set::hex(&crlf_hash)),
+        "{text}"
+    );
+
+    // The hand's hash covers the URDF and the robot's TOML: a CRLF copy of either is refused.
+    let hand_urdf = std::fs::read(root.join("robots/models/hrp2/hrp2.urdf")).unwrap();
+    let hand_toml = std::fs::read(root.join("robots/models/hrp2/hrp2.toml")).unwrap();
+    assert_eq!(
+        hash_bytes(&[&hand_urdf[..], &hand_toml[..]].concat()),
+        hand_hash
+    );
+    for crlf_hand in [
+        [crlf(&hand_urdf), hand_toml.clone()].concat(),
+        [hand_urdf.clone(), crlf(&hand_toml)].concat(),
+    ] {
+        let err = GraspSet::read_from(&shipped, Some(hash_bytes(&crlf_hand)), Some(object_hash))
+            .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                Error::HashMismatch {
+                    model: HashedModel::Hand,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+    }
+}

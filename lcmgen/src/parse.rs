@@ -540,22 +540,104 @@ mod tests {
         assert_eq!(s.constants.len(), 3);
     }
 
+    /// Debian's `lcm-gen` (package liblcm-bin, installed by scripts/install-deps): the
+    /// reference for what the language accepts.
+    const DEBIAN_LCM_GEN: &str = "/usr/bin/lcm-gen";
+
+    /// Runs Debian's `lcm-gen -c` on `src` (as a file `t.lcm` of a scratch directory): whether
+    /// it accepted it, and what it printed. `None` when lcm-gen is not installed.
+    fn run_lcm_gen(src: &str, n: usize) -> Option<(bool, String)> {
+        let dir =
+            std::env::temp_dir().join(format!("lcmgen-parse-test-{}-{n}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("t.lcm");
+        std::fs::write(&file, format!("{src}\n")).unwrap();
+        let out = std::process::Command::new(DEBIAN_LCM_GEN)
+            .arg("-c")
+            .arg("--c-cpath")
+            .arg(&dir)
+            .arg("--c-hpath")
+            .arg(&dir)
+            .arg(&file)
+            .output();
+        std::fs::remove_dir_all(&dir).ok();
+        let out = out.ok()?;
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        Some((out.status.success(), text))
+    }
+
     #[test]
     fn rejects_what_lcm_gen_rejects() {
-        for (src, why) in [
-            ("struct a { const int8_t X = 200; }", "out of bounds"),
-            ("struct a { double x[n]; int32_t n; }", "declared before"),
-            ("struct a { double n; double x[n]; }", "integer member"),
-            ("struct a { int32_t x; int8_t x; }", "duplicate"),
-            ("struct a { int32_t x }", "expected ';'"),
-            ("struct a { int32_t x;", "not closed"),
-            ("struct a { const string S = 1; }", "constants must be"),
-            ("struct a { double x[0]; }", "positive"),
-            ("foo", "expected 'struct'"),
-            ("struct a { int32_t $x; }", "unexpected character"),
-        ] {
+        // (input, our message, Debian lcm-gen 1.3.1's message): both reject each input.
+        let cases = [
+            (
+                "struct a { const int8_t X = 200; }",
+                "out of bounds",
+                "Integer value out of bounds",
+            ),
+            (
+                "struct a { double x[n]; int32_t n; }",
+                "declared before",
+                "must be declared before the array",
+            ),
+            (
+                "struct a { double n; double x[n]; }",
+                "integer member",
+                "must be an integer type",
+            ),
+            (
+                "struct a { int32_t x; int8_t x; }",
+                "duplicate",
+                "Duplicate member name",
+            ),
+            ("struct a { int32_t x }", "expected ';'", "expected token ;"),
+            ("struct a { int32_t x;", "not closed", "End of file"),
+            (
+                "struct a { const string S = 1; }",
+                "constants must be",
+                "invalid type for const",
+            ),
+            (
+                "struct a { double x[0]; }",
+                "positive",
+                "array size must be > 0",
+            ),
+            ("foo", "expected 'struct'", "Missing struct token"),
+            (
+                "struct a { int32_t $x; }",
+                "unexpected character",
+                "Invalid member name",
+            ),
+        ];
+        for (src, why, _) in cases {
             let err = parse_file("t.lcm", src).unwrap_err().to_string();
             assert!(err.contains(why), "{src}: {err}");
+        }
+        // The reference: a valid file first (so that a rejection below is about the input,
+        // not the command line), then every case.
+        let Some((ok, text)) = run_lcm_gen("struct a { int32_t n; double x[n]; }", 0) else {
+            eprintln!(
+                "SKIPPED the comparison with lcm-gen: {DEBIAN_LCM_GEN} is not installed \
+                 (Debian package liblcm-bin; scripts/install-deps installs it)"
+            );
+            return;
+        };
+        assert!(ok, "{DEBIAN_LCM_GEN} rejects a valid file: {text}");
+        parse_file("t.lcm", "struct a { int32_t n; double x[n]; }").unwrap();
+        for (i, (src, _, reference)) in cases.iter().enumerate() {
+            let (ok, text) = run_lcm_gen(src, i + 1).unwrap();
+            assert!(
+                !ok,
+                "{DEBIAN_LCM_GEN} accepts {src:?}, which we reject: {text}"
+            );
+            assert!(
+                text.contains(reference),
+                "{DEBIAN_LCM_GEN} rejects {src:?} for another reason than {reference:?}: {text}"
+            );
         }
     }
 

@@ -103,10 +103,32 @@ pub fn event_to_json(
     Value::Object(o)
 }
 
-/// The reverse of [`event_to_json`]: channel, utime and encoded bytes.
-pub fn json_to_event(registry: &Registry, v: Value) -> Result<(String, i64, Vec<u8>), Error> {
+/// One event read back from JSON by [`json_to_event`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JsonEvent {
+    /// The event number the JSON gives (`event`, as `log2json` prints it), if any.
+    pub event: Option<i64>,
+    /// The channel.
+    pub channel: String,
+    /// The timestamp (µs).
+    pub utime: i64,
+    /// The encoded message.
+    pub data: Vec<u8>,
+}
+
+/// The reverse of [`event_to_json`]: event number (when the JSON has one), channel, utime and
+/// encoded bytes.
+pub fn json_to_event(registry: &Registry, v: Value) -> Result<JsonEvent, Error> {
     let Value::Object(mut o) = v else {
         return Err(Error::Event("expected a JSON object".into()));
+    };
+    let event = match o.get("event") {
+        None | Some(Value::Null) => None,
+        Some(n) => Some(n.as_i64().filter(|n| *n >= 0).ok_or_else(|| {
+            Error::Event(format!(
+                "\"event\" must be a non-negative integer (got {n})"
+            ))
+        })?),
     };
     let channel = match o.remove("channel") {
         Some(Value::String(c)) => c,
@@ -116,17 +138,23 @@ pub fn json_to_event(registry: &Registry, v: Value) -> Result<(String, i64, Vec<
         .get("utime")
         .and_then(Value::as_i64)
         .ok_or_else(|| Error::Event("missing \"utime\" (an integer)".into()))?;
+    let event_of = |data| JsonEvent {
+        event,
+        channel,
+        utime,
+        data,
+    };
     if let Some(msg) = o.remove("msg") {
         let name = o
             .get("type")
             .and_then(Value::as_str)
             .ok_or_else(|| Error::Event("\"msg\" needs a \"type\"".into()))?;
         let t = find_type(registry, name)?;
-        return Ok((channel, utime, (t.encode_json)(msg)?));
+        return Ok(event_of((t.encode_json)(msg)?));
     }
     if let Some(h) = o.get("data_hex").and_then(Value::as_str) {
         let data = unhex(h).ok_or_else(|| Error::Event("\"data_hex\" is not hex".into()))?;
-        return Ok((channel, utime, data));
+        return Ok(event_of(data));
     }
     Err(Error::Event(
         "needs \"msg\" with \"type\", or \"data_hex\"".into(),
@@ -151,8 +179,26 @@ mod tests {
         let truncated = good[..20].to_vec();
         for data in [good, unknown, truncated] {
             let v = event_to_json(reg, Some(3), "CH", 42, &data);
-            let (c, u, back) = json_to_event(reg, v.clone()).unwrap();
-            assert_eq!((c.as_str(), u, &back), ("CH", 42, &data), "{v}");
+            let back = json_to_event(reg, v.clone()).unwrap();
+            let want = JsonEvent {
+                event: Some(3),
+                channel: "CH".into(),
+                utime: 42,
+                data: data.clone(),
+            };
+            assert_eq!(back, want, "{v}");
+            // Without a number (lines of `echo`): none.
+            let v = event_to_json(reg, None, "CH", 42, &data);
+            assert_eq!(json_to_event(reg, v).unwrap().event, None);
+        }
+        for bad in [json!(-1), json!(1.5), json!("3")] {
+            let mut v = event_to_json(reg, Some(3), "CH", 42, &[1, 2, 3]);
+            v["event"] = bad.clone();
+            let err = json_to_event(reg, v).unwrap_err().to_string();
+            assert!(
+                err.contains("\"event\" must be a non-negative integer"),
+                "{bad}: {err}"
+            );
         }
         let v = event_to_json(reg, None, "CH", 1, &[1, 2, 3]);
         assert_eq!(v["type"], Value::Null);

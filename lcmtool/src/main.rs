@@ -76,7 +76,9 @@ enum Command {
         #[arg(long)]
         channel: Option<String>,
     },
-    /// Write JSON lines (as log2json prints them) into an LCM log file.
+    /// Write JSON lines (as log2json prints them) into an LCM log file. Each event keeps the
+    /// number its line gives ("event"); a line without one is numbered after the previous
+    /// event (from 0), so log2json then json2log gives back the same file, byte for byte.
     Json2log {
         /// The JSON lines file; `-` for standard input.
         jsonl: PathBuf,
@@ -223,7 +225,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     .map_err(|e| Error::Io(jsonl.display().to_string(), e))?;
                 Box::new(std::io::BufReader::new(f))
             };
-            let mut writer = lcm::log::LogWriter::create(&file)?;
+            let mut writer = NumberedLogWriter::create(&file)?;
             for (i, line) in input.lines().enumerate() {
                 let line = line.map_err(|e| Error::Io(jsonl.display().to_string(), e))?;
                 if line.trim().is_empty() {
@@ -232,12 +234,77 @@ fn run(cli: Cli) -> Result<(), Error> {
                 let where_ = format!("{} line {}", jsonl.display(), i + 1);
                 let value: serde_json::Value =
                     serde_json::from_str(&line).map_err(|e| Error::Json(where_.clone(), e))?;
-                let (channel, utime, data) =
-                    json_to_event(registry, value).map_err(|e| Error::Line(where_, Box::new(e)))?;
-                writer.write(utime, &channel, &data)?;
+                let event = json_to_event(registry, value)
+                    .map_err(|e| Error::Line(where_.clone(), Box::new(e)))?;
+                writer
+                    .write(&event)
+                    .map_err(|e| Error::Line(where_, Box::new(e)))?;
             }
             writer.finish()?;
             Ok(())
         }
+    }
+}
+
+/// Writes an LCM log file as [`lcm::log::LogWriter`] does (the same format: sync word, event
+/// number, utime, channel length, data length, channel, data; all big-endian), but with the
+/// event numbers `json2log`'s input gives, where `LogWriter` numbers the events itself.
+struct NumberedLogWriter {
+    path: PathBuf,
+    file: std::io::BufWriter<std::fs::File>,
+    next_event: i64,
+}
+
+impl NumberedLogWriter {
+    fn create(path: &std::path::Path) -> Result<NumberedLogWriter, Error> {
+        let file = std::fs::File::create(path).map_err(|source| lcm::Error::LogIo {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Ok(NumberedLogWriter {
+            path: path.to_path_buf(),
+            file: std::io::BufWriter::new(file),
+            next_event: 0,
+        })
+    }
+
+    /// Appends `event`, numbered as it says, else after the previous one.
+    fn write(&mut self, event: &jsonl::JsonEvent) -> Result<(), Error> {
+        let channel = event.channel.as_bytes();
+        if channel.is_empty() || channel.len() > lcm::log::MAX_CHANNEL_LEN {
+            return Err(lcm::Error::Unencodable {
+                field: "channel",
+                what: format!("channel name of {} bytes cannot be logged", channel.len()),
+            }
+            .into());
+        }
+        let data_len = i32::try_from(event.data.len()).map_err(|_| lcm::Error::Unencodable {
+            field: "data",
+            what: format!("{} bytes is too large for a log event", event.data.len()),
+        })?;
+        let number = event.event.unwrap_or(self.next_event);
+        let mut h = Vec::with_capacity(28 + channel.len());
+        h.extend_from_slice(&lcm::log::SYNC_WORD.to_be_bytes());
+        h.extend_from_slice(&number.to_be_bytes());
+        h.extend_from_slice(&event.utime.to_be_bytes());
+        h.extend_from_slice(&(channel.len() as i32).to_be_bytes());
+        h.extend_from_slice(&data_len.to_be_bytes());
+        h.extend_from_slice(channel);
+        let io = |source| lcm::Error::LogIo {
+            path: self.path.clone(),
+            source,
+        };
+        self.file.write_all(&h).map_err(io)?;
+        self.file.write_all(&event.data).map_err(io)?;
+        self.next_event = number.saturating_add(1);
+        Ok(())
+    }
+
+    fn finish(mut self) -> Result<(), Error> {
+        self.file.flush().map_err(|source| lcm::Error::LogIo {
+            path: self.path.clone(),
+            source,
+        })?;
+        Ok(())
     }
 }

@@ -237,7 +237,14 @@ pub fn run_scene(
     };
     // The path to the first valid grasp, or the next ones if it fails.
     let t_reach = Instant::now();
-    let mut reached = plan_reach(&problem, &first_grasp, params).is_ok();
+    // A path found or not is the result; the safety deadline is not a result but a failure of
+    // the run, so it ends the benchmark instead of counting as "not reached".
+    let reaches = |g: &crate::validation::ValidGrasp| match plan_reach(&problem, g, params) {
+        Ok(_) => Ok(true),
+        Err(e @ crate::Error::PlanningDeadline { .. }) => Err(e),
+        Err(_) => Ok(false),
+    };
+    let mut reached = reaches(&first_grasp)?;
     let mut tried = 1;
     for s in &ranking.scores[first_rank + 1..] {
         if reached || tried >= params.motion.max_grasps {
@@ -245,7 +252,7 @@ pub fn run_scene(
         }
         if let Ok(g) = problem.validate(s.index, &params.validation)? {
             tried += 1;
-            reached = plan_reach(&problem, &g, params).is_ok();
+            reached = reaches(&g)?;
         }
     }
     let reach_s = t_reach.elapsed().as_secs_f64();

@@ -226,6 +226,8 @@ struct MotionSection {
     step: Option<f64>,
     edge_resolution: Option<f64>,
     max_iterations: Option<usize>,
+    safety_deadline_s: Option<f64>,
+    /// Gone (it made the result depend on the machine's load); read only to say so.
     time_budget_s: Option<f64>,
     shortcut_attempts: Option<usize>,
     seed: Option<u64>,
@@ -337,9 +339,26 @@ impl Config {
         r.step = f.motion.step.unwrap_or(r.step);
         r.edge_resolution = f.motion.edge_resolution.unwrap_or(r.edge_resolution);
         r.max_iterations = f.motion.max_iterations.unwrap_or(r.max_iterations);
-        if let Some(t) = f.motion.time_budget_s {
-            r.time_budget = Duration::try_from_secs_f64(t)
-                .map_err(|e| Error::InvalidInput(format!("motion.time_budget_s = {t}: {e}")))?;
+        if f.motion.time_budget_s.is_some() {
+            return Err(Error::InvalidInput(
+                "motion.time_budget_s is gone: the RRT's budget counts iterations \
+                 (motion.max_iterations), and motion.safety_deadline_s is a wall-clock limit \
+                 that fails the task when hit"
+                    .into(),
+            ));
+        }
+        if let Some(t) = f.motion.safety_deadline_s {
+            r.deadline = if t == f64::INFINITY {
+                None
+            } else if t > 0.0 {
+                Some(Duration::try_from_secs_f64(t).map_err(|e| {
+                    Error::InvalidInput(format!("motion.safety_deadline_s = {t}: {e}"))
+                })?)
+            } else {
+                return Err(Error::InvalidInput(format!(
+                    "motion.safety_deadline_s = {t}: must be positive (inf for no deadline)"
+                )));
+            };
         }
         r.shortcut_attempts = f.motion.shortcut_attempts.unwrap_or(r.shortcut_attempts);
         r.seed = f.motion.seed.unwrap_or(r.seed);
@@ -482,6 +501,24 @@ mod tests {
     }
 
     #[test]
+    fn the_safety_deadline_parses() {
+        let shipped = Config::read(&default_path()).unwrap();
+        assert_eq!(
+            shipped.params.motion.rrt.deadline,
+            Some(Duration::from_secs(30))
+        );
+        let parse = |t: &str| Config::from_toml(t).unwrap().params.motion.rrt.deadline;
+        assert_eq!(parse(""), crate::rrt::RrtParams::default().deadline);
+        assert_eq!(parse("[motion]\nsafety_deadline_s = inf"), None);
+        assert_eq!(
+            parse("[motion]\nsafety_deadline_s = 2.5"),
+            Some(Duration::from_millis(2500))
+        );
+        let e = Config::from_toml("[motion]\ntime_budget_s = 2.0").unwrap_err();
+        assert!(e.to_string().contains("max_iterations"), "{e}");
+    }
+
+    #[test]
     fn the_built_in_files_are_the_shipped_ones() {
         // Tests may use the source tree; the library does not.
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -535,7 +572,10 @@ mod tests {
         for text in [
             "[scoring]\nc4 = 1.0",
             "[motion]\nstep = -1.0",
-            "[motion]\ntime_budget_s = -1.0",
+            "[motion]\nsafety_deadline_s = -1.0",
+            "[motion]\nsafety_deadline_s = 0.0",
+            "[motion]\nsafety_deadline_s = nan",
+            "[motion]\ntime_budget_s = 2.0",
             "[scoring]\nc1 = \"ten\"",
             "[scoring]\ng_e_at = \"contacts\"",
             "[robots.hrp2]\ng_e_at = { right = 1 }",

@@ -54,6 +54,22 @@ pub enum Error {
         seconds: f64,
     },
 
+    /// The motion planner was still searching when its wall-clock safety deadline
+    /// (`motion.safety_deadline_s`) passed. Budgets that decide a plan count iterations; this
+    /// one only stops a runaway search, and fails the task instead of letting the machine's
+    /// load pick another grasp.
+    #[error(
+        "planning took longer than the safety deadline of {deadline_s} s \
+         (motion.safety_deadline_s; one RRT-Connect search, stopped after {iterations} \
+         iterations): the task fails rather than try another grasp"
+    )]
+    PlanningDeadline {
+        /// The deadline, seconds.
+        deadline_s: f64,
+        /// Iterations run when it passed.
+        iterations: usize,
+    },
+
     /// No grasp of the set is valid in the scene, or none of the valid ones could be planned.
     #[error("no valid grasp: {0}")]
     NoValidGrasp(String),

@@ -257,6 +257,8 @@ impl HandOverAttempt<'_, '_> {
                 let mut attempt = steps.clone();
                 match self.exchange(&mut attempt, &taker, &taken, &lifted.q, &q_meet, params) {
                     Ok(q_end) => return Ok((attempt.list, q_end, lifted.approach_seconds)),
+                    // The safety deadline fails the task, not just this grasp pair.
+                    Err(e @ Error::PlanningDeadline { .. }) => return Err(e),
                     Err(e) => {
                         tracing::debug!("hand-over with grasp {i} of {}: {e}", task.taker.hand);
                         last_error = Some(e);

@@ -71,12 +71,18 @@ pub(crate) fn connect(
     let joint_bounds = bounds(world.robot, dofs);
     // Search with edges checked four times coarser, then check the smoothed path at the full
     // resolution; only when that fails, search again at the full resolution. The path
-    // returned is always checked at `params.edge_resolution`.
+    // returned is always checked at `params.edge_resolution`. Only a spent iteration budget
+    // (or an invalid endpoint) leads to the second search; the wall-clock safety deadline fails
+    // the motion.
     let coarse = RrtParams {
         edge_resolution: params.edge_resolution * 4.0,
         ..params.clone()
     };
-    let quick = rrt::rrt_connect(&a, &b, &joint_bounds, &free, &coarse).ok();
+    let quick = match rrt::rrt_connect(&a, &b, &joint_bounds, &free, &coarse) {
+        Ok(p) => Some(p),
+        Err(e @ Error::PlanningDeadline { .. }) => return Err(e),
+        Err(_) => None,
+    };
     if let Some(p) = quick {
         if p.waypoints
             .windows(2)

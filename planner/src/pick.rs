@@ -10,7 +10,9 @@
 //! 5. **release** (open, detach) and **retreat**.
 //!
 //! A grasp whose plan fails gives way to the next valid grasp; when none is left the error says
-//! why each failed.
+//! why each failed. Only a motion that hit the wall-clock safety deadline
+//! ([`Error::PlanningDeadline`]) fails the pick at once: which grasp is chosen never depends
+//! on the machine's speed.
 
 use std::time::Instant;
 
@@ -115,6 +117,7 @@ pub(crate) fn plan_in_rank_order(
                     times,
                 });
             }
+            Err(e @ Error::PlanningDeadline { .. }) => return Err(e),
             Err(e) => {
                 tracing::debug!("grasp {} valid but not plannable: {e}", s.index);
                 failures.push(format!("grasp {} (rank {}): {e}", s.index, rank_pos + 1));

@@ -36,10 +36,15 @@
 //! [`RrtParams::seed`] (planning uses stream 0, smoothing stream 1 of the same
 //! seed), so the same inputs and seed give bit-for-bit the same path on every
 //! run and platform. The `rrt` crate on crates.io cannot be used for this: its
-//! `smooth_path` draws from `rand::thread_rng()` and takes no RNG or seed. The
-//! wall-clock budget [`RrtParams::time_budget`] only decides *whether* planning
-//! gives up; it never changes the path returned by a run that finishes inside
-//! the budget.
+//! `smooth_path` draws from `rand::thread_rng()` and takes no RNG or seed.
+//!
+//! The budget that decides whether a search gives up is counted in iterations
+//! ([`RrtParams::max_iterations`]), never in seconds, so the result (path or
+//! [`Error::PlanningBudgetSpent`]) depends on the inputs alone, not on how
+//! loaded the machine is. The optional wall-clock [`RrtParams::deadline`] is
+//! only a safety net: when it is hit the call fails with
+//! [`Error::PlanningDeadline`], which the task planners pass on as the task's
+//! failure instead of trying another grasp.
 
 use std::time::{Duration, Instant};
 
@@ -66,10 +71,13 @@ pub struct RrtParams {
     /// Largest number of RRT-Connect iterations (one sample, one EXTEND and at
     /// most one CONNECT each) before giving up. Must be at least 1.
     pub max_iterations: usize,
-    /// Wall-clock budget for the tree search, checked before every iteration
-    /// (so it can be overshot by at most one iteration). The final smoothing
-    /// pass is not limited by it.
-    pub time_budget: Duration,
+    /// Optional wall-clock safety deadline of the tree search, checked before
+    /// every iteration (so it can be overshot by at most one iteration; the
+    /// final smoothing pass is not limited by it). It never decides a result:
+    /// when hit, the call fails with [`Error::PlanningDeadline`] (not
+    /// [`Error::PlanningBudgetSpent`]), and the planners fail the task rather
+    /// than move on to another grasp. `None`: no deadline.
+    pub deadline: Option<Duration>,
     /// Number of random shortcut attempts made by [`shortcut`] on the raw path
     /// (0 keeps the raw path apart from removing redundant waypoints).
     pub shortcut_attempts: usize,
@@ -79,14 +87,14 @@ pub struct RrtParams {
 
 impl Default for RrtParams {
     /// Defaults suited to a 6–7 joint arm with joints in radians: `step` 0.2 rad,
-    /// `edge_resolution` 0.02 rad, 5000 iterations, a 2 s time budget, 100
-    /// shortcut attempts and seed 0.
+    /// `edge_resolution` 0.02 rad, 5000 iterations, a 30 s safety deadline,
+    /// 100 shortcut attempts and seed 0.
     fn default() -> Self {
         Self {
             step: 0.2,
             edge_resolution: 0.02,
             max_iterations: 5000,
-            time_budget: Duration::from_secs(2),
+            deadline: Some(Duration::from_secs(30)),
             shortcut_attempts: 100,
             seed: 0,
         }
@@ -207,7 +215,9 @@ pub fn edge_is_free(
 /// * [`Error::StartInvalid`] / [`Error::GoalInvalid`] if that configuration is
 ///   outside the joint bounds (the message names the joint) or in collision.
 /// * [`Error::PlanningBudgetSpent`] if no path was found within
-///   `max_iterations` iterations or `time_budget`.
+///   `max_iterations` iterations.
+/// * [`Error::PlanningDeadline`] if the search was still running when the
+///   wall-clock safety `deadline` passed.
 pub fn rrt_connect(
     start: &[f64],
     goal: &[f64],
@@ -237,11 +247,19 @@ pub fn rrt_connect(
     let mut extend_start_tree = true;
     let mut iterations = 0;
     let raw = loop {
-        if iterations >= params.max_iterations || clock.elapsed() > params.time_budget {
+        if iterations >= params.max_iterations {
             return Err(Error::PlanningBudgetSpent {
                 iterations,
                 seconds: clock.elapsed().as_secs_f64(),
             });
+        }
+        if let Some(deadline) = params.deadline {
+            if clock.elapsed() > deadline {
+                return Err(Error::PlanningDeadline {
+                    deadline_s: deadline.as_secs_f64(),
+                    iterations,
+                });
+            }
         }
         iterations += 1;
         let sample = sample_in(bounds, &mut rng);

@@ -181,9 +181,13 @@ pub(crate) enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
     },
-    /// Check every plan of a recorded log (`lcmtool log2json` output): each is replayed from
-    /// the robot state and against the scene received last before it, with the robots
-    /// crate's collision queries (planner::plan_replay). Exits 1 when a plan has a problem.
+    /// Check a recorded log (`lcmtool log2json` output): every ROBOT_STATE within the joint
+    /// and velocity limits; between consecutive ones, every joint's |dq|/dt (dt from the
+    /// `utime` stamps, 1 µs for their resolution) within its velocity limit; every plan replayed
+    /// with the robots crate's collision queries (planner::plan_replay) from the robot state and
+    /// scene received last before it, and against the fixed bodies of every distinct scene frame
+    /// received while the executor ran it (at most 16 per plan). One line per problem, then a
+    /// summary line; exits 1 when there is a problem.
     CheckPlans {
         /// The decoded log: JSON lines of `lcmtool log2json`.
         log: PathBuf,

@@ -12,11 +12,17 @@ use rand_chacha::ChaCha8Rng;
 use robots::{load_object, load_robot, Environment, IkOptions, Pose, Robot};
 
 /// The Python interpreter for the peers: `$PYTHON` (the project's venv) or `python3`.
+/// The Python of the peers, by the rule every test's `python()` follows: `$PYTHON` if set and
+/// not empty, else the project's venv (`build/venv/bin/python`), else `python3`.
 fn python() -> String {
-    std::env::var("PYTHON")
-        .ok()
-        .filter(|p| !p.is_empty())
-        .unwrap_or_else(|| "python3".into())
+    if let Some(p) = std::env::var_os("PYTHON").filter(|p| !p.is_empty()) {
+        return p.to_string_lossy().into_owned();
+    }
+    let venv = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../build/venv/bin/python");
+    if venv.exists() {
+        return venv.to_string_lossy().into_owned();
+    }
+    "python3".into()
 }
 
 fn ns_per_call(iters: usize, mut f: impl FnMut(usize)) -> f64 {

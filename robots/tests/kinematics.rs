@@ -318,48 +318,69 @@ fn velocity_limits() {
 #[test]
 fn bad_urdf_is_an_error() {
     let cases = [
-        ("", "empty"),
-        ("<robot name=\"x\"></robot>", "no links"),
-        ("<robot name=\"x\"><link name=\"a\"/><link name=\"b\"/></robot>", "two roots"),
+        ("", "empty", "No elements found"),
+        ("<robot name=\"x\"></robot>", "no links", "the robot has no links"),
+        ("<robot name=\"x\"><link name=\"a\"/><link name=\"b\"/></robot>", "two roots", "expected exactly one root link, found 2: a, b"),
         (
             "<robot name=\"x\"><link name=\"a\"/><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"zz\"/><limit lower=\"0\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint></robot>",
             "unknown child",
+            "joint 'j' has unknown child link 'zz'",
         ),
         (
             "<robot name=\"x\"><link name=\"a\"/><link name=\"b\"/><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 0\"/><limit lower=\"0\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint></robot>",
             "zero axis",
+            "joint 'j' has a zero axis",
         ),
         (
             "<robot name=\"x\"><link name=\"a\"/><link name=\"b\"/><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><limit lower=\"2\" upper=\"1\" velocity=\"1\" effort=\"1\"/></joint></robot>",
             "inverted limits",
+            "joint 'j' has invalid limits [2, 1]",
         ),
         (
             "<robot name=\"x\"><link name=\"a\"/><link name=\"b\"/><joint name=\"j\" type=\"floating\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>",
             "floating joint",
+            "joint 'j': unsupported type Floating",
         ),
         (
             "<robot name=\"x\"><link name=\"a\"/><link name=\"b\"/><joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><limit lower=\"0\" upper=\"1\" velocity=\"1\" effort=\"1\"/><mimic joint=\"nope\"/></joint></robot>",
             "mimic of unknown joint",
+            "joint 'j' mimics unknown joint 'nope'",
         ),
         (
             "<robot name=\"x\"><link name=\"a\"><collision><geometry><mesh filename=\"missing.stl\"/></geometry></collision></link></robot>",
             "missing mesh",
+            "link 'a': cannot access ./missing.stl: No such file",
         ),
         (
             "<robot name=\"x\"><link name=\"a\"><collision><geometry><box size=\"1 -1 1\"/></geometry></collision></link></robot>",
             "negative size",
+            "link 'a': invalid box size -1",
         ),
     ];
-    for (text, what) in cases {
-        assert!(
-            Model::from_urdf_str(text).is_err(),
-            "{what} must be rejected"
-        );
+    // Each is a bad-URDF error (not an I/O or input error) naming the string source and
+    // saying what is wrong.
+    for (text, what, message) in cases {
+        match Model::from_urdf_str(text) {
+            Err(Error::Urdf {
+                source_name,
+                message: got,
+            }) => {
+                assert_eq!(source_name, "<string>", "{what}");
+                assert!(
+                    got.contains(message),
+                    "{what}: expected a message with {message:?}, got {got:?}"
+                );
+            }
+            other => panic!("{what} must be rejected as a bad URDF, got {other:?}"),
+        }
     }
-    assert!(matches!(
-        Model::from_urdf_file("/no/such/file.urdf"),
-        Err(Error::Io { .. })
-    ));
+    match Model::from_urdf_file("/no/such/file.urdf") {
+        Err(Error::Io { path, source }) => {
+            assert_eq!(path, std::path::Path::new("/no/such/file.urdf"));
+            assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
+        }
+        other => panic!("a missing file is an I/O error naming it, got {other:?}"),
+    }
 }
 
 #[test]

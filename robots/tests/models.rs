@@ -31,18 +31,239 @@ fn every_urdf_passes_check_urdf() {
     }
 }
 
+/// The total DOF of each robot in docs/robots.md's model table (`| `name` | files | N: … |`).
+fn documented_dofs() -> Vec<(String, usize)> {
+    let doc = std::fs::read_to_string(common::model_path("../../docs/robots.md")).unwrap();
+    doc.lines()
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            // ["", "`name`", "files", "N: …", ""]
+            let name = cells.get(1)?.strip_prefix('`')?.strip_suffix('`')?;
+            let dof = cells.get(3)?.split(':').next()?.parse().ok()?;
+            Some((name.to_string(), dof))
+        })
+        .collect()
+}
+
 #[test]
 fn all_models_load() {
+    // docs/robots.md: hrp2 18 DOF (chest 2, neck 2, arms 2 × 6, hands 2 × 1), puma560_barrett
+    // 10 (arm 6, hand 4; 4 mimic joints), objects none.
+    let documented = documented_dofs();
+    assert_eq!(
+        documented,
+        [
+            ("hrp2".to_string(), 18),
+            ("puma560_barrett".to_string(), 10)
+        ],
+        "docs/robots.md's model table"
+    );
+    let (mut robots, mut objects) = (Vec::new(), 0);
     for e in list_models().unwrap() {
         match e.kind {
             ModelKind::Robot => {
-                load_robot(&e.name).unwrap();
+                let r = load_robot(&e.name).unwrap();
+                assert_eq!(r.name(), e.name);
+                assert!(e.config.is_some(), "{}: a robot has a config file", e.name);
+                let dof = documented
+                    .iter()
+                    .find(|(n, _)| *n == e.name)
+                    .unwrap_or_else(|| panic!("{} is not in docs/robots.md's table", e.name))
+                    .1;
+                assert_eq!(r.model.dof(), dof, "{}: DOF as docs/robots.md says", e.name);
+                assert_eq!(r.model.zero_config().len(), dof);
+                // Every chain moves joints, every hand has a chain, fingers, preshapes and
+                // collision geometry.
+                assert!(!r.chains.is_empty(), "{}: no chains", e.name);
+                for c in &r.chains {
+                    assert!(
+                        !c.dofs.is_empty(),
+                        "{}: chain {} moves nothing",
+                        e.name,
+                        c.name
+                    );
+                }
+                assert!(!r.hands.is_empty(), "{}: no hands", e.name);
+                for h in &r.hands {
+                    r.chain(&h.chain)
+                        .unwrap_or_else(|err| panic!("{}: hand {}'s chain: {err}", e.name, h.name));
+                    assert!(
+                        !h.fingers.is_empty(),
+                        "{}: hand {} has no fingers",
+                        e.name,
+                        h.name
+                    );
+                    assert!(
+                        !h.preshapes.is_empty(),
+                        "{}: hand {} has no preshapes",
+                        e.name,
+                        h.name
+                    );
+                    assert!(
+                        h.links.iter().any(|&l| r.collision.shapes[l].is_some()),
+                        "{}: hand {} has no collision geometry",
+                        e.name,
+                        h.name
+                    );
+                }
+                robots.push(e.name.clone());
             }
             ModelKind::Object => {
-                load_object(&e.name).unwrap();
+                let o = load_object(&e.name).unwrap();
+                assert_eq!(o.name, e.name);
+                assert_eq!(o.model.dof(), 0, "{}: objects have no joints", e.name);
+                // A shape with a volume, within a 2 m box.
+                let aabb = o.shape.compute_local_aabb();
+                let ext = aabb.maxs - aabb.mins;
+                assert!(
+                    ext.iter().all(|&d| d > 1e-3 && d < 2.0),
+                    "{}: bounding box {ext:?}",
+                    e.name
+                );
+                objects += 1;
             }
         }
     }
+    assert_eq!(robots, ["hrp2", "puma560_barrett"]);
+    assert!(objects >= 11, "{objects} objects");
+    let chain_counts = |name: &str| {
+        let r = load_robot(name).unwrap();
+        (r.chains.len(), r.hands.len())
+    };
+    assert_eq!(chain_counts("hrp2"), (6, 2));
+    assert_eq!(chain_counts("puma560_barrett").1, 1);
+    let puma = load_robot("puma560_barrett").unwrap();
+    let mimics = puma
+        .model
+        .joints
+        .iter()
+        .filter(|j| j.mimic.is_some())
+        .count();
+    assert_eq!(mimics, 4, "docs/robots.md: 4 mimic joints");
+}
+
+/// Copies the tree `from` into `to` (files other than `*.py`).
+fn copy_models(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        let dest = to.join(p.file_name().unwrap());
+        if p.is_dir() {
+            copy_models(&p, &dest);
+        } else if p.extension().is_some_and(|x| x != "py") {
+            std::fs::copy(&p, &dest).unwrap();
+        }
+    }
+}
+
+/// `robots ARGS` (this package's binary) with `$ROBOTS_MODELS_DIR` set to `dir` (or removed):
+/// stdout, or a panic with stderr. A subprocess, so that the variable never reaches the other
+/// tests of this process.
+fn robots_with_models_dir(dir: Option<&std::path::Path>, args: &[&str]) -> String {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_robots"));
+    cmd.args(args);
+    match dir {
+        Some(d) => cmd.env(robots::registry::MODELS_DIR_ENV, d),
+        None => cmd.env_remove(robots::registry::MODELS_DIR_ENV),
+    };
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "robots {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn follows_the_environment_variable() {
+    // A copy of robots/models with the obstacles removed, an object added under a new name and
+    // a chain of hrp2 renamed: `robots list` and `robots info` show the copy, not the
+    // built-in models.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("my models");
+    copy_models(&common::model_path(""), &dir);
+    for e in std::fs::read_dir(dir.join("objects")).unwrap() {
+        let p = e.unwrap().path();
+        if p.file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .starts_with("obstacle_")
+        {
+            std::fs::remove_file(p).unwrap();
+        }
+    }
+    std::fs::copy(
+        common::model_path("objects/object2.urdf"),
+        dir.join("objects/my_cup.urdf"),
+    )
+    .unwrap();
+    let toml = dir.join("hrp2/hrp2.toml");
+    let text = std::fs::read_to_string(&toml).unwrap();
+    assert_eq!(text.matches("[chains.neck]").count(), 1);
+    std::fs::write(&toml, text.replace("[chains.neck]", "[chains.head_turn]")).unwrap();
+
+    let listing = robots_with_models_dir(Some(&dir), &["list"]);
+    let rows: Vec<(String, String, std::path::PathBuf)> = listing
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            assert!(f.len() >= 3, "{l}");
+            (f[0].into(), f[1].into(), f[2..].join(" ").into())
+        })
+        .collect();
+    let mut names: Vec<&str> = rows.iter().map(|r| r.0.as_str()).collect();
+    names.sort_unstable();
+    assert_eq!(
+        names,
+        [
+            "hrp2",
+            "my_cup",
+            "object1",
+            "object2",
+            "object3",
+            "puma560_barrett",
+            "table",
+            "trash_can"
+        ],
+        "{listing}"
+    );
+    for (name, kind, urdf) in &rows {
+        assert!(urdf.starts_with(&dir), "{name}: {}", urdf.display());
+        assert!(urdf.is_file(), "{}", urdf.display());
+        let want = if name == "hrp2" || name == "puma560_barrett" {
+            "robot"
+        } else {
+            "object"
+        };
+        assert_eq!(kind, want, "{name}");
+    }
+    let info: serde_json::Value =
+        serde_json::from_str(&robots_with_models_dir(Some(&dir), &["info", "hrp2"])).unwrap();
+    let chains: Vec<&str> = info["chains"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert!(
+        chains.contains(&"head_turn") && !chains.contains(&"neck"),
+        "{chains:?}"
+    );
+    assert!(
+        info["urdf"]
+            .as_str()
+            .unwrap()
+            .starts_with(dir.to_str().unwrap()),
+        "{info}"
+    );
+
+    // Without the variable: the built-in models again.
+    let builtin = robots_with_models_dir(None, &["list"]);
+    assert!(!builtin.contains("my_cup"), "{builtin}");
+    assert!(builtin.contains("obstacle_box_small"), "{builtin}");
+    assert!(!builtin.contains(dir.to_str().unwrap()), "{builtin}");
 }
 
 #[test]

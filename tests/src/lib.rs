@@ -295,9 +295,41 @@ pub fn pypi_lcm_gen() -> Result<String, String> {
     Ok(path)
 }
 
-/// The Python interpreter of the tests (`python3`, or `$PYTHON`).
+/// The Python interpreter of the tests, by the one rule every test of the workspace follows
+/// (the same rule is written out in `robots/tests/common/mod.rs` and
+/// `grasp/tests/force_closure.rs`, which cannot depend on this crate): `$PYTHON` when it is set
+/// and not empty (scripts/test sets it to the project's venv), else the venv
+/// `build/venv/bin/python` of the workspace when it exists (scripts/install-deps makes it),
+/// else `python3` from `PATH`.
 pub fn python() -> String {
-    std::env::var("PYTHON").unwrap_or_else(|_| "python3".into())
+    if let Some(p) = std::env::var_os("PYTHON").filter(|p| !p.is_empty()) {
+        return p.to_string_lossy().into_owned();
+    }
+    let venv = workspace_root().join("build/venv/bin/python");
+    if venv.exists() {
+        return venv.to_string_lossy().into_owned();
+    }
+    "python3".into()
+}
+
+/// Bytes as lower-case hex, two digits a byte (as `lcmtool` prints `data_hex`).
+pub fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The reverse of [`hex`]; panics on text that is not an even number of hex digits.
+pub fn unhex(text: &str) -> Vec<u8> {
+    assert!(
+        text.len().is_multiple_of(2),
+        "odd number of hex digits: {text:?}"
+    );
+    (0..text.len())
+        .step_by(2)
+        .map(|i| {
+            u8::from_str_radix(&text[i..i + 2], 16)
+                .unwrap_or_else(|e| panic!("not hex: {text:?}: {e}"))
+        })
+        .collect()
 }
 
 /// The path of a peer script in `tests/peers/`.
@@ -321,21 +353,65 @@ pub fn lines_of(pipe: impl std::io::Read + Send + 'static) -> std::sync::mpsc::R
 }
 
 /// `lcmtool echo CHANNELS` running in `ns` on `url`: the process (killed when dropped) and the
-/// JSON lines it prints, one per message.
+/// JSON lines it prints, one per message. (Its stderr is not read; [`echo_ready`] waits for
+/// it to listen.)
 pub fn echo_lines(
     ns: &Netns,
     channels: &str,
     url: &str,
 ) -> (KillOnDrop, std::sync::mpsc::Receiver<String>) {
+    let (echo, out, _) = spawn_echo(ns, channels, url, &[], false);
+    (echo, out)
+}
+
+/// `lcmtool echo CHANNELS --lcm-url URL ARGS…` (e.g. `--count 4`, `--timeout 30`) running in
+/// `ns`, waited for until it says it is listening (10 s at most): the process (killed when
+/// dropped), its stdout lines (one JSON message each) and the rest of its stderr lines (keep
+/// that receiver as long as the process runs: dropping it closes the pipe).
+pub fn echo_ready(
+    ns: &Netns,
+    channels: &str,
+    url: &str,
+    args: &[&str],
+) -> (
+    KillOnDrop,
+    std::sync::mpsc::Receiver<String>,
+    std::sync::mpsc::Receiver<String>,
+) {
+    let (echo, out, err) = spawn_echo(ns, channels, url, args, true);
+    let err = err.expect("piped stderr");
+    wait_for_line(&err, "listening", std::time::Duration::from_secs(10))
+        .unwrap_or_else(|e| panic!("lcmtool echo {channels}: {e}"));
+    (echo, out, err)
+}
+
+/// The one starter of `lcmtool echo` in a namespace, for [`echo_lines`] and [`echo_ready`].
+fn spawn_echo(
+    ns: &Netns,
+    channels: &str,
+    url: &str,
+    args: &[&str],
+    read_stderr: bool,
+) -> (
+    KillOnDrop,
+    std::sync::mpsc::Receiver<String>,
+    Option<std::sync::mpsc::Receiver<String>>,
+) {
     let mut echo = ns
         .command(built_bin("lcmtool"))
         .args(["echo", channels, "--lcm-url", url])
+        .args(args)
         .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
+        .stderr(if read_stderr {
+            std::process::Stdio::piped()
+        } else {
+            std::process::Stdio::null()
+        })
         .spawn()
         .expect("lcmtool echo starts");
     let out = lines_of(echo.stdout.take().expect("piped stdout"));
-    (KillOnDrop(echo), out)
+    let err = echo.stderr.take().map(lines_of);
+    (KillOnDrop(echo), out, err)
 }
 
 /// Waits up to `timeout` for a line containing `needle`; returns the lines seen before it.
@@ -382,4 +458,96 @@ pub fn built_bin(name: &str) -> PathBuf {
         p.display()
     );
     p
+}
+
+/// Runs `planner check-plans LOG` (the log's properties: robot states within the joint and
+/// velocity limits, the motion between them within the velocity limits, every plan replayed
+/// against its planning frame and the scene frames of its execution) on a log decoded by
+/// `lcmtool log2json`, and checks that it found no problem: its stdout (ending in its summary
+/// line). Panics with its output otherwise.
+pub fn check_log(jsonl: &Path) -> String {
+    let ran = command_ok(
+        Command::new(built_bin("planner"))
+            .arg("check-plans")
+            .arg(jsonl),
+    );
+    eprintln!("{}", ran.stdout);
+    ran.stdout
+}
+
+/// `lcm-logger` recording every channel in a namespace into a temporary file, as the demos
+/// record; [`LogRecorder::finish`] stops it and decodes the log with `lcmtool log2json`.
+#[derive(Debug)]
+pub struct LogRecorder {
+    logger: Option<Child>,
+    dir: tempfile::TempDir,
+}
+
+impl LogRecorder {
+    /// Starts `lcm-logger` in `ns` on `url`, and publishes a stop request with the reason
+    /// "log warm-up" on the channel `LOG_WARMUP` until the log has an event (lcm-logger says
+    /// nothing when it is ready).
+    pub fn start(ns: &Netns, url: &str) -> LogRecorder {
+        let dir = tempfile::tempdir().expect("a temporary directory");
+        let log = dir.path().join("run.lcmlog");
+        let logger = ns
+            .command("/usr/bin/lcm-logger")
+            .arg(format!("--lcm-url={url}"))
+            .arg("--flush-interval=10")
+            .arg("-f")
+            .arg(&log)
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .expect("Debian's lcm-logger (liblcm-bin)");
+        let rec = LogRecorder {
+            logger: Some(logger),
+            dir,
+        };
+        let ready = wait_until(std::time::Duration::from_secs(30), || {
+            let _ = ns
+                .command(built_bin("lcmtool"))
+                .args([
+                    "pub",
+                    "--lcm-url",
+                    url,
+                    "LOG_WARMUP",
+                    "grasp.stop_request_t",
+                ])
+                .arg(r#"{"reason":"log warm-up"}"#)
+                .output();
+            std::fs::metadata(&log)
+                .map(|m| m.len() > 0)
+                .unwrap_or(false)
+        });
+        assert!(ready, "lcm-logger recorded nothing");
+        rec
+    }
+
+    /// Stops the logger (SIGTERM, so that it closes the file) and decodes the log: the path
+    /// of the JSON lines, inside this recorder's directory.
+    pub fn finish(&mut self) -> PathBuf {
+        if let Some(mut logger) = self.logger.take() {
+            let _ = Command::new("kill")
+                .args(["-TERM", &logger.id().to_string()])
+                .status();
+            let _ = logger.wait();
+        }
+        let jsonl = self.dir.path().join("run.jsonl");
+        let out = command_ok(
+            Command::new(built_bin("lcmtool"))
+                .arg("log2json")
+                .arg(self.dir.path().join("run.lcmlog")),
+        );
+        std::fs::write(&jsonl, out.stdout).expect("the decoded log written");
+        jsonl
+    }
+}
+
+impl Drop for LogRecorder {
+    fn drop(&mut self) {
+        if let Some(mut logger) = self.logger.take() {
+            let _ = logger.kill();
+            let _ = logger.wait();
+        }
+    }
 }

@@ -1,11 +1,11 @@
 //! The demos end to end, as a user runs them (`scripts/demo trash-can` and `scripts/demo
 //! regrasp`, both shipped scenarios of each), with the binaries of this build: the three
 //! processes over udpm in a private network namespace, judged from the recorded log decoded
-//! by `lcmtool log2json`.
+//! by `lcmtool log2json` and checked by `planner check-plans` (the log's properties).
 
 use std::process::Command;
 
-use integration_tests::{built_bin, command_ok, workspace_root};
+use integration_tests::{built_bin, check_log, command_ok, workspace_root};
 use serde_json::Value;
 
 /// One demo at a time: each runs three processes and a logger on two cores.
@@ -32,7 +32,13 @@ fn run_demo(demo: &str, scenario: &str) -> Vec<Value> {
         stdout.contains(&format!("{demo} demo: SUCCESS")),
         "{stdout}"
     );
-    std::fs::read_to_string(out.path().join("log.jsonl"))
+    // The log's properties, by the one checker the judges run too: robot states within the
+    // joint limits, their motion within the velocity limits, every plan replayed against its
+    // planning frame and the scene frames of its execution.
+    let log = out.path().join("log.jsonl");
+    let checked = check_log(&log);
+    assert!(checked.contains("check-plans: 0 problems"), "{checked}");
+    std::fs::read_to_string(&log)
         .unwrap()
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())

@@ -8,7 +8,8 @@ use std::process::{Command, Stdio};
 
 use integration_tests::samples::{json_close, sample, type_set};
 use integration_tests::{
-    all_type_infos, command_ok, lcm_gen_python, peer_script, pypi_lcm_gen, python, DEBIAN_LCM_GEN,
+    all_type_infos, command_ok, hex, lcm_gen_python, peer_script, pypi_lcm_gen, python, unhex,
+    DEBIAN_LCM_GEN,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -92,17 +93,6 @@ fn every_type_round_trips_in_rust() {
 /// Types whose lcm-gen Python classes cannot be instantiated (see tests/lcm/all_constructs.lcm).
 const PYTHON_CANNOT_BUILD: &[&str] = &["lcmtest.enums_t"];
 
-fn hex(b: &[u8]) -> String {
-    b.iter().map(|x| format!("{x:02x}")).collect()
-}
-
-fn unhex(s: &str) -> Vec<u8> {
-    (0..s.len())
-        .step_by(2)
-        .map(|i| u8::from_str_radix(&s[i..i + 2], 16).unwrap())
-        .collect()
-}
-
 #[test]
 fn rust_and_python_decode_each_others_messages() {
     let dir = tempfile::tempdir().unwrap();
@@ -158,9 +148,72 @@ fn rust_and_python_decode_each_others_messages() {
 
 #[test]
 fn python_rejects_what_rust_rejects_on_fingerprint() {
-    // A message encoded as one type and decoded as another fails on both sides.
+    // A message encoded as one type and decoded as another fails on both sides: in Rust with
+    // WrongFingerprint, in the Python classes of PyPI's lcm-gen with their decode error.
     use lcm::Message;
-    let pose = lcmtypes::grasp::Pose::default().encode().unwrap();
-    let err = lcmtypes::grasp::Body::decode(&pose).unwrap_err();
+    let pose = lcmtypes::grasp::Pose {
+        position: [0.1, 0.2, 0.3],
+        orientation: [1.0, 0.0, 0.0, 0.0],
+    };
+    let body = lcmtypes::grasp::Body {
+        name: "object1".into(),
+        kind: lcmtypes::grasp::Body::KIND_TARGET_OBJECT,
+        pose: pose.clone(),
+        model: "object1".into(),
+    };
+    let (pose_bytes, body_bytes) = (pose.encode().unwrap(), body.encode().unwrap());
+    let err = lcmtypes::grasp::Body::decode(&pose_bytes).unwrap_err();
     assert!(matches!(err, lcm::Error::WrongFingerprint { .. }), "{err}");
+    let err = lcmtypes::grasp::Pose::decode(&body_bytes).unwrap_err();
+    assert!(matches!(err, lcm::Error::WrongFingerprint { .. }), "{err}");
+
+    let dir = tempfile::tempdir().unwrap();
+    lcm_gen_python(&pypi_lcm_gen().unwrap(), dir.path()).unwrap();
+    // Each request: (type Python decodes as, bytes, whether Python must accept them). The
+    // right types first, so that a rejection is about the fingerprint.
+    let requests = [
+        ("grasp.pose_t", &pose_bytes, true),
+        ("grasp.body_t", &body_bytes, true),
+        ("grasp.body_t", &pose_bytes, false),
+        ("grasp.pose_t", &body_bytes, false),
+    ];
+    let input: String = requests
+        .iter()
+        .map(|(t, b, _)| format!("{}\n", json!({"type": t, "hex": hex(b)})))
+        .collect();
+    let mut peer = Command::new(python())
+        .arg(peer_script("lcm_python_peer.py"))
+        .arg(dir.path())
+        .arg("reencode")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("python3 runs");
+    peer.stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let ran =
+        integration_tests::expect_success("the Python peer", peer.wait_with_output().unwrap());
+    let answers: Vec<Value> = ran
+        .stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(answers.len(), requests.len(), "{}", ran.stdout);
+    for ((t, bytes, accepted), answer) in requests.iter().zip(&answers) {
+        if *accepted {
+            assert!(answer.get("error").is_none(), "{t}: Python says {answer}");
+            assert_eq!(unhex(answer["hex"].as_str().unwrap()), **bytes, "{t}");
+        } else {
+            let error = answer["error"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{t}: Python decoded bytes of another type: {answer}"));
+            // lcm-gen's Python: `if buf.read(8) != _get_packed_fingerprint(): raise
+            // ValueError("Decode error")`.
+            assert!(error.starts_with("ValueError"), "{t}: {error}");
+        }
+    }
 }

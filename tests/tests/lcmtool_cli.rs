@@ -144,3 +144,116 @@ fn json2log_names_the_bad_line() {
         );
     }
 }
+
+/// `lcmtool json2log - OUT` fed `input`, which must succeed.
+fn json2log(input: &str, out: &std::path::Path) {
+    let mut child = Command::new(built_bin("lcmtool"))
+        .args(["json2log", "-"])
+        .arg(out)
+        .stdin(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    integration_tests::expect_success(
+        &format!("lcmtool json2log of {input:?}"),
+        child.wait_with_output().unwrap(),
+    );
+}
+
+#[test]
+fn log_to_json_to_log_is_byte_identical_event_numbers_included() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("a.lcmlog");
+    // Events of known types, of a type nobody knows, and one that does not decode.
+    let pose = lcmtypes::grasp::Pose {
+        position: [0.25, -1.5, 3.0],
+        orientation: [0.0, 0.0, 1.0, 0.0],
+    }
+    .encode()
+    .unwrap();
+    let stop = lcmtypes::grasp::StopRequest {
+        utime: 77,
+        reason: "halt".into(),
+    }
+    .encode()
+    .unwrap();
+    let mut w = lcm::log::LogWriter::create(&log).unwrap();
+    w.write(1_000, "POSE", &pose).unwrap();
+    w.write(2_000, "STOP", &stop).unwrap();
+    w.write(
+        2_500,
+        "MYSTERY",
+        b"\x01\x23\x45\x67\x89\xab\xcd\xef\x00\x42",
+    )
+    .unwrap();
+    w.write(3_000, "POSE", &pose[..20]).unwrap();
+    w.write(4_000, "POSE", &pose).unwrap();
+    w.finish().unwrap();
+    let original = std::fs::read(&log).unwrap();
+
+    // The whole log: the same bytes back.
+    let json = lcmtool(&["log2json", log.to_str().unwrap()]);
+    let back = dir.path().join("back.lcmlog");
+    json2log(&json, &back);
+    assert_eq!(std::fs::read(&back).unwrap(), original);
+
+    // Only the POSE events (numbers 0, 3, 4): they keep their numbers, not 0, 1, 2; and their
+    // JSON round-trips exactly, event numbers included.
+    let poses = lcmtool(&["log2json", log.to_str().unwrap(), "--channel", "POSE"]);
+    let numbers = |text: &str| -> Vec<i64> {
+        text.lines()
+            .map(|l| {
+                serde_json::from_str::<serde_json::Value>(l).unwrap()["event"]
+                    .as_i64()
+                    .unwrap()
+            })
+            .collect()
+    };
+    assert_eq!(numbers(&poses), [0, 3, 4]);
+    let part = dir.path().join("part.lcmlog");
+    json2log(&poses, &part);
+    let again = lcmtool(&["log2json", part.to_str().unwrap()]);
+    assert_eq!(again, poses);
+    let part2 = dir.path().join("part2.lcmlog");
+    json2log(&again, &part2);
+    assert_eq!(
+        std::fs::read(&part2).unwrap(),
+        std::fs::read(&part).unwrap()
+    );
+
+    // Lines without a number (as `echo` prints them) are numbered after the previous event.
+    let mixed = "{\"channel\":\"A\",\"utime\":1,\"data_hex\":\"00\"}\n\
+                 {\"event\":7,\"channel\":\"A\",\"utime\":2,\"data_hex\":\"01\"}\n\
+                 {\"channel\":\"A\",\"utime\":3,\"data_hex\":\"02\"}\n";
+    let m = dir.path().join("mixed.lcmlog");
+    json2log(mixed, &m);
+    assert_eq!(
+        numbers(&lcmtool(&["log2json", m.to_str().unwrap()])),
+        [0, 7, 8]
+    );
+
+    // A number that is not one is an error naming the line.
+    let mut child = Command::new(built_bin("lcmtool"))
+        .args(["json2log", "-"])
+        .arg(dir.path().join("bad.lcmlog"))
+        .stdin(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"{\"event\":-2,\"channel\":\"A\",\"utime\":1,\"data_hex\":\"00\"}\n")
+        .unwrap();
+    says(
+        expect_failure("lcmtool json2log", child.wait_with_output().unwrap()),
+        "line 1: \"event\" must be a non-negative integer",
+    );
+}

@@ -1,14 +1,16 @@
 //! `planner serve` over real udpm in a private network namespace: it plans a task from the
 //! scene and robot state it hears, answers every bad request with a failure status and the
 //! reason, survives garbage and truncated packets on every channel it reads (counting them),
-//! and, killed mid-task and restarted, serves the next request.
+//! and, killed mid-task and restarted, serves the next request. The scene is the shipped
+//! `planner/scenes/pick_and_place.toml`; every plan of the recorded log passes
+//! `planner check-plans`.
 
 use std::process::Stdio;
 use std::time::Duration;
 
 use integration_tests::{
-    built_bin, command_ok, echo_lines, lines_of, peer_script, python, wait_for_line,
-    workspace_root, KillOnDrop, Netns, TEST_LCM_URL,
+    built_bin, check_log, command_ok, echo_lines, lines_of, peer_script, python, wait_for_line,
+    workspace_root, KillOnDrop, LogRecorder, Netns, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{Body, MocapScene, PlannerStatus, Pose, RobotState, TaskRequest};
@@ -23,34 +25,41 @@ fn pose(x: f64, y: f64, z: f64) -> Pose {
     }
 }
 
-fn body(name: &str, kind: i8, model: &str, p: Pose) -> Body {
-    Body {
-        name: name.into(),
-        kind,
-        pose: p,
-        model: model.into(),
-    }
-}
-
-/// HRP2 at a table with the mug (object 2) and two obstacles, as the sim bridge would send it.
+/// The shipped scene `planner/scenes/pick_and_place.toml` (HRP2 at a table with the mug,
+/// object 2, and two obstacles) as the sim bridge would send it, with the mug at `object` and
+/// the table's x at `table_x`.
 fn scene(object: Pose, table_x: f64) -> MocapScene {
-    let bodies = vec![
-        body("hrp2", Body::KIND_ROBOT_BASE, "hrp2", pose(0.0, 0.0, 0.0)),
-        body("table", Body::KIND_TABLE, "table", pose(table_x, 0.0, 0.0)),
-        body("object2", Body::KIND_TARGET_OBJECT, "object2", object),
-        body(
-            "box",
-            Body::KIND_OBSTACLE,
-            "obstacle_box_medium",
-            pose(0.52, -0.05, 0.7),
-        ),
-        body(
-            "cyl",
-            Body::KIND_OBSTACLE,
-            "obstacle_cylinder_small",
-            pose(0.38, -0.30, 0.7),
-        ),
-    ];
+    use scene::scene::{BodyKind, Scene};
+    let file = Scene::read(&workspace_root().join("planner/scenes/pick_and_place.toml"))
+        .expect("the shipped pick-and-place scene");
+    let bodies: Vec<Body> = file
+        .bodies
+        .iter()
+        .map(|b| {
+            let mut pose = Pose {
+                position: b.position,
+                orientation: b.orientation,
+            };
+            match b.name.as_str() {
+                "object2" => pose = object.clone(),
+                "table" => pose.position[0] = table_x,
+                _ => {}
+            }
+            Body {
+                name: b.name.clone(),
+                kind: match b.kind {
+                    BodyKind::RobotBase => Body::KIND_ROBOT_BASE,
+                    BodyKind::TargetObject => Body::KIND_TARGET_OBJECT,
+                    BodyKind::Obstacle => Body::KIND_OBSTACLE,
+                    BodyKind::Table => Body::KIND_TABLE,
+                    BodyKind::Container => Body::KIND_CONTAINER,
+                },
+                pose,
+                model: b.model.clone(),
+            }
+        })
+        .collect();
+    assert!(bodies.iter().any(|b| b.name == "object2") && bodies.iter().any(|b| b.name == "table"));
     MocapScene {
         utime: 1,
         seq: 1,
@@ -156,6 +165,7 @@ fn failed(out: &Lines, task_id: i64) -> String {
 #[test]
 fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     let ns = Netns::new("plsv").unwrap();
+    let mut recorder = LogRecorder::start(&ns, TEST_LCM_URL);
     let (_echo, out) = echo_lines(&ns, "PLAN|PLANNER_STATUS", TEST_LCM_URL);
     let (planner, _err) = start_planner(&ns);
 
@@ -297,6 +307,10 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
         ],
     );
     next(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 6);
+    // Every plan of the recorded log, replayed from the robot state and scene published before
+    // it (nothing executes them here), is within the limits and collision-free.
+    let checked = check_log(&recorder.finish());
+    assert!(checked.contains("check-plans: 0 problems;"), "{checked}");
 }
 
 #[test]

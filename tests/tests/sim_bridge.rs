@@ -11,8 +11,8 @@ use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
 use integration_tests::{
-    built_bin, command_ok, lines_of, run_fails, run_ok, wait_for_line, workspace_root, KillOnDrop,
-    Netns, TEST_LCM_URL,
+    built_bin, command_ok, echo_ready, lines_of, run_fails, run_ok, wait_for_line, workspace_root,
+    KillOnDrop, Netns, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{Body, MocapScene, Pose, RobotState};
@@ -53,27 +53,11 @@ fn scenario(dir: &Path) -> PathBuf {
     p
 }
 
-/// `lcmtool echo CHANNEL` in the namespace, ready: its stdout lines.
-fn echo(ns: &Netns, channel: &str) -> (Lines, KillOnDrop) {
-    let mut child = ns
-        .command(built_bin("lcmtool"))
-        .args([
-            "echo",
-            channel,
-            "--lcm-url",
-            TEST_LCM_URL,
-            "--timeout",
-            "40",
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let out = lines_of(child.stdout.take().unwrap());
-    let err = lines_of(child.stderr.take().unwrap());
-    let child = KillOnDrop(child);
-    wait_for_line(&err, "listening", Duration::from_secs(10)).unwrap();
-    (out, child)
+/// `lcmtool echo CHANNEL` in the namespace, listening: its stdout lines, and the process with
+/// its stderr lines (kept while it runs).
+fn echo(ns: &Netns, channel: &str) -> (Lines, (KillOnDrop, Lines)) {
+    let (child, out, err) = echo_ready(ns, channel, TEST_LCM_URL, &["--timeout", "40"]);
+    (out, (child, err))
 }
 
 /// `sim_bridge play` of the trash-can scenario in the namespace, ready: its stderr lines.
@@ -245,26 +229,109 @@ fn publish_state(ns: &Netns, joints: &Value, held: &str) {
     );
 }
 
+/// The rate (frames per second) at which frames numbered `n` were stamped `t` (µs), for a
+/// sender that sends frame n at its start time plus n periods, or later on a busy machine
+/// (late frames go at once; far behind, frames are skipped): the slope between the most
+/// punctual frame of the first quarter and that of the last quarter, punctual meaning with the
+/// least `t - n·nominal_period_us`. A loaded machine delays frames but cannot send them early,
+/// so the earliest frames of a quarter of a second or more show the sender's clock, and the
+/// receiver's delays (which a rate from receive times would count) do not enter at all.
+fn paced_rate(frames: &[(i64, i64)], nominal_period_us: f64) -> f64 {
+    assert!(frames.len() >= 8, "{} frames", frames.len());
+    let quarter = frames.len() / 4;
+    let punctual = |part: &[(i64, i64)]| {
+        *part
+            .iter()
+            .min_by(|a, b| {
+                let lateness = |f: &(i64, i64)| f.1 as f64 - f.0 as f64 * nominal_period_us;
+                lateness(a).total_cmp(&lateness(b))
+            })
+            .unwrap()
+    };
+    let (n0, t0) = punctual(&frames[..quarter]);
+    let (n1, t1) = punctual(&frames[frames.len() - quarter..]);
+    (n1 - n0) as f64 / ((t1 - t0) as f64 / 1e6)
+}
+
 #[test]
 fn play_publishes_every_body_of_the_scenario_at_the_rate() {
     let ns = Netns::new("simplay").unwrap();
     let dir = tempfile::tempdir().unwrap();
     let (out, _echo) = echo(&ns, "MOCAP_SCENE");
-    let (_err, _sim) = play(&ns, &scenario(dir.path()), &[]);
+    // 3 s at 100 Hz, then the summary.
+    let (err, mut sim) = play(&ns, &scenario(dir.path()), &["--duration", "3"]);
+    let status = sim.0.wait().unwrap();
+    assert!(status.success(), "{status}");
+    let lines: Vec<String> = err.iter().collect();
+    let summary = lines
+        .iter()
+        .find(|l| l.contains("frames published"))
+        .unwrap_or_else(|| panic!("no summary in {lines:?}"));
+    // "sim_bridge: N frames published, D dropped, L skipped late, E publish errors; …"
+    let count = |what: &str| -> u64 {
+        let before = summary.split(what).next().unwrap();
+        before
+            .trim_end()
+            .rsplit([' ', ','])
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap_or_else(|e| panic!("{what} in {summary:?}: {e}"))
+    };
+    let (published, dropped, late) = (
+        count(" frames published"),
+        count(" dropped"),
+        count(" skipped late"),
+    );
+    assert_eq!(dropped, 0, "no drops without --drop: {summary}");
+    assert_eq!(count(" publish errors"), 0, "{summary}");
+    // Every frame published arrives (loopback multicast, a reader that was listening).
     let mut frames = Vec::new();
-    while frames.len() < 101 {
-        frames.push(next_frame(&out, Duration::from_secs(5)).expect("frames keep coming"));
+    while let Some(f) = next_frame(&out, Duration::from_secs(2)) {
+        frames.push(f);
+        if frames.len() as u64 == published {
+            break;
+        }
     }
-    let span = (frames[100].0 - frames[0].0) as f64 / 1e6;
-    let rate = 100.0 / span;
-    assert!((85.0..115.0).contains(&rate), "{rate} Hz");
-    for w in frames.windows(2) {
-        assert_eq!(
-            w[1].1["seq"].as_i64().unwrap(),
-            w[0].1["seq"].as_i64().unwrap() + 1,
-            "no gaps without --drop"
-        );
+    assert_eq!(frames.len() as u64, published, "{summary}");
+    // The frames are numbered from 0 up; the only numbers missing are those of the frames
+    // the sim says it skipped because it was late (a loaded machine), none on an idle one.
+    let seqs: Vec<i64> = frames
+        .iter()
+        .map(|f| f.1["seq"].as_i64().unwrap())
+        .collect();
+    assert_eq!(seqs[0], 0);
+    assert!(seqs.windows(2).all(|w| w[1] > w[0]), "{seqs:?}");
+    let missing: i64 = seqs.windows(2).map(|w| w[1] - w[0] - 1).sum();
+    assert!(
+        missing as u64 <= late,
+        "{missing} frames missing: {summary}"
+    );
+    // 3 s at 100 Hz: frames 0 to 299, whatever was skipped (exactly 300 when none was).
+    assert!(*seqs.last().unwrap() < 300, "{summary}");
+    assert!(published + late >= 300, "{summary}");
+    if late == 0 {
+        assert_eq!(published, 300, "{summary}");
     }
+    // The rate from the messages' own stamps (the sim's clock when it sent each frame) and
+    // their numbers: 100 Hz. Receive times would also count the receiver's delays.
+    let stamps: Vec<(i64, i64)> = frames
+        .iter()
+        .map(|f| (f.1["seq"].as_i64().unwrap(), f.1["utime"].as_i64().unwrap()))
+        .collect();
+    // On a machine so loaded that the sim skipped most frames, the few left say little
+    // about its clock: the rate is then not judged (the other checks still are).
+    if published >= 100 {
+        let rate = paced_rate(&stamps, 10_000.0);
+        eprintln!("play: {rate} Hz from the stamps, {late} frames skipped late");
+        assert!((92.0..108.0).contains(&rate), "{rate} Hz ({summary})");
+    } else {
+        eprintln!("play: rate not judged, the machine is too loaded ({summary})");
+    }
+    assert!(
+        stamps.windows(2).all(|w| w[1].1 >= w[0].1),
+        "stamps go forward"
+    );
     for (_, f) in &frames {
         assert_eq!(f["num_bodies"], BODIES.len());
         for (name, kind, model) in BODIES {
@@ -492,23 +559,32 @@ fn replay_republishes_logged_frames_with_their_spacing_faster_with_speed_2() {
     let log = dir.path().join("scene.lcmlog");
     scene_log(&log, 40);
 
-    let spans: Vec<f64> = [&[][..], &["--speed", "2"][..]]
-        .iter()
-        .map(|args| {
-            let frames = replay_frames(&ns, &log, args, 40);
-            for (i, (_, f)) in frames.iter().enumerate() {
-                assert_eq!(f["seq"], 100 + i as i64);
-                let z = pose_of(f, "object1").0[2];
-                assert!((z - (0.7 + 0.001 * i as f64)).abs() < 1e-12);
-                // Restamped with the time it was sent.
-                assert!(f["utime"].as_i64().unwrap() > 1_700_000_000_000_000 + 10_000_000);
-            }
-            (frames[39].0 - frames[0].0) as f64 / 1e6
-        })
-        .collect();
-    // 39 intervals of 20 ms: 0.78 s, and 0.39 s at speed 2.
-    assert!((0.70..0.90).contains(&spans[0]), "{spans:?}");
-    assert!((0.33..0.47).contains(&spans[1]), "{spans:?}");
+    // 100 frames 20 ms apart (2 s): 50 Hz as logged, 100 Hz at speed 2.
+    let long_log = dir.path().join("long.lcmlog");
+    scene_log(&long_log, 100);
+    for (args, period_us) in [(&[][..], 20_000.0), (&["--speed", "2"][..], 10_000.0)] {
+        let frames = replay_frames(&ns, &long_log, args, 100);
+        for (i, (_, f)) in frames.iter().enumerate() {
+            assert_eq!(f["seq"], 100 + i as i64);
+            let z = pose_of(f, "object1").0[2];
+            assert!((z - (0.7 + 0.001 * i as f64)).abs() < 1e-12);
+            // Restamped with the time it was sent.
+            assert!(f["utime"].as_i64().unwrap() > 1_700_000_000_000_000 + 10_000_000);
+        }
+        // The spacing from the messages' own stamps (the replayer's clock when it sent
+        // each), not from receive times.
+        let stamps: Vec<(i64, i64)> = frames
+            .iter()
+            .map(|(_, f)| (f["seq"].as_i64().unwrap(), f["utime"].as_i64().unwrap()))
+            .collect();
+        let rate = paced_rate(&stamps, period_us);
+        let want = 1e6 / period_us;
+        eprintln!("replay {args:?}: {rate} Hz from the stamps (logged: {want} Hz)");
+        assert!(
+            (rate - want).abs() < 0.05 * want,
+            "{args:?}: {rate} Hz, not {want}"
+        );
+    }
 
     // Looping: it starts again, and the sequence numbers keep counting up.
     let frames = replay_frames(&ns, &log, &["--speed", "4", "--loop"], 100);

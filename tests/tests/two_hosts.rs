@@ -2,13 +2,15 @@
 //! another, joined by a veth pair that carries the multicast (ttl=1). A task sent on the
 //! planner's side is planned from the scene and robot state that crossed the link, and the plan
 //! crosses back and is executed — to the end, although the planner is killed as soon as it has
-//! published it; the planner, restarted, serves the next request.
+//! published it; the planner, restarted, serves the next request. Host B's log, recorded by
+//! `lcm-logger`, passes `planner check-plans`.
 
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use integration_tests::{
-    built_bin, command_ok, echo_lines, lines_of, run_ok, wait_for_line, KillOnDrop, Netns,
+    built_bin, check_log, command_ok, echo_lines, lines_of, run_ok, wait_for_line, KillOnDrop,
+    LogRecorder, Netns,
 };
 use serde_json::Value;
 
@@ -66,6 +68,8 @@ fn planner_and_executor_on_two_hosts() {
     let host_a = Netns::new("hosta").unwrap();
     let host_b = Netns::new("hostb").unwrap();
     link(&host_a, &host_b);
+    // Host B records every channel, as the demos do; the log is checked at the end.
+    let mut recorder = LogRecorder::start(&host_b, URL);
     let scenario = integration_tests::workspace_root().join("planner/scenes/trash_can.toml");
     let scenario = scenario.to_str().unwrap();
     let _sim = spawn(
@@ -146,4 +150,9 @@ fn planner_and_executor_on_two_hosts() {
         }
     }
     assert!(served, "the restarted planner did not plan task 2");
+    // What host B saw: robot states within the limits and moving within the velocity limits,
+    // both plans replayed from the state and scene before them and against the scene frames
+    // of their execution.
+    let checked = check_log(&recorder.finish());
+    assert!(checked.contains("check-plans: 0 problems;"), "{checked}");
 }

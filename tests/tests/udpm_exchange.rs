@@ -7,8 +7,8 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use integration_tests::{
-    built_bin, command_ok, lcm_gen_python, lines_of, peer_script, pypi_lcm_gen, python,
-    wait_for_line, wait_until, KillOnDrop, Netns, TEST_LCM_URL,
+    built_bin, command_ok, echo_ready, hex, lcm_gen_python, lines_of, peer_script, pypi_lcm_gen,
+    python, wait_for_line, wait_until, KillOnDrop, Netns, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{JointTrajectory, Plan, PlanStep, Pose, TaskRequest};
@@ -46,27 +46,15 @@ fn plan(id: i64) -> Plan {
 
 type Lines = std::sync::mpsc::Receiver<String>;
 
-/// `lcmtool echo` of the test's channels, four messages at most: its stdout and stderr lines.
-fn spawn_echo(ns: &Netns, lcmtool: &std::path::Path) -> (Lines, Lines, KillOnDrop) {
-    let mut echo = ns
-        .command(lcmtool)
-        .args([
-            "echo",
-            "PLAN|TASK_REQUEST|MYSTERY",
-            "--lcm-url",
-            TEST_LCM_URL,
-            "--count",
-            "4",
-            "--timeout",
-            "30",
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let out = lines_of(echo.stdout.take().unwrap());
-    let err = lines_of(echo.stderr.take().unwrap());
-    (out, err, KillOnDrop(echo))
+/// `lcmtool echo` of the test's channels, four messages at most, listening: the process, its
+/// stdout and its stderr lines.
+fn spawn_echo(ns: &Netns) -> (KillOnDrop, Lines, Lines) {
+    echo_ready(
+        ns,
+        "PLAN|TASK_REQUEST|MYSTERY",
+        TEST_LCM_URL,
+        &["--count", "4", "--timeout", "30"],
+    )
 }
 
 fn log2json(lcmtool: &std::path::Path, log: &std::path::Path) -> Vec<Value> {
@@ -96,7 +84,7 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
             .spawn()
             .expect("Debian's lcm-logger (liblcm-bin)"),
     );
-    let (echo_out, echo_err, mut echo) = spawn_echo(&ns, &lcmtool);
+    let (mut echo, echo_out, _echo_err) = spawn_echo(&ns);
     let mut py = ns
         .command(python())
         .arg(peer_script("lcm_python_peer.py"))
@@ -107,7 +95,6 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
         .unwrap();
     let py_out = lines_of(py.stdout.take().unwrap());
     let _py = KillOnDrop(py);
-    wait_for_line(&echo_err, "listening", Duration::from_secs(10)).unwrap();
     wait_for_line(&py_out, "READY", Duration::from_secs(10)).unwrap();
     // lcm-logger says nothing when it is ready: warm up until its file has an event.
     assert!(
@@ -166,12 +153,7 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
             .arg(serde_json::to_string(&task).unwrap()),
     );
     let plan2 = plan(2);
-    let hex: String = plan2
-        .encode()
-        .unwrap()
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect();
+    let hex = hex(&plan2.encode().unwrap());
     let python_peer = |args: &[&str]| {
         command_ok(
             ns.command(python())
@@ -256,13 +238,28 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
             .arg(&replay),
     );
     let again = log2json(&lcmtool, &replay);
+    assert_eq!(again.len(), real.len());
     for (a, b) in again.iter().zip(&real) {
-        for k in ["channel", "utime", "type", "msg", "data_hex"] {
-            assert_eq!(a.get(k), b.get(k), "{k}");
-        }
+        // Exactly the same JSON, event numbers (lcm-logger's, with gaps where the warm-up
+        // events were) included.
+        assert_eq!(a, *b);
     }
-    let (echo2_out, echo2_err, _echo2) = spawn_echo(&ns, &lcmtool);
-    wait_for_line(&echo2_err, "listening", Duration::from_secs(10)).unwrap();
+    // And the whole of lcm-logger's log, through JSON and back: the same bytes.
+    let all_jsonl = dir.path().join("all.jsonl");
+    let all_text: String = events.iter().map(|e| format!("{e}\n")).collect();
+    std::fs::write(&all_jsonl, all_text).unwrap();
+    let rewritten = dir.path().join("rewritten.lcmlog");
+    command_ok(
+        Command::new(&lcmtool)
+            .arg("json2log")
+            .arg(&all_jsonl)
+            .arg(&rewritten),
+    );
+    assert!(
+        std::fs::read(&rewritten).unwrap() == std::fs::read(&log).unwrap(),
+        "lcm-logger's log -> log2json -> json2log is not the same file"
+    );
+    let (_echo2, echo2_out, _echo2_err) = spawn_echo(&ns);
     // Debian's lcm-logplayer (liblcm-bin).
     command_ok(
         ns.command("/usr/bin/lcm-logplayer")

@@ -109,7 +109,7 @@ fn wall_params(seed: u64) -> RrtParams {
     RrtParams {
         edge_resolution: RES_2D,
         max_iterations: 20_000,
-        time_budget: Duration::from_secs(60),
+        deadline: Some(Duration::from_secs(60)),
         seed,
         ..RrtParams::default()
     }
@@ -188,7 +188,7 @@ fn never_through_an_obstacle_in_disc_fields() {
                 edge_resolution: RES_2D,
                 step: 0.1,
                 max_iterations: 20_000,
-                time_budget: Duration::from_secs(60),
+                deadline: Some(Duration::from_secs(60)),
                 seed,
                 ..RrtParams::default()
             };
@@ -213,7 +213,7 @@ fn same_seed_gives_bitwise_identical_results() {
     let b = plan_wall(&wall_params(7)).unwrap();
     // A different (unreached) time budget must not change anything.
     let c = plan_wall(&RrtParams {
-        time_budget: Duration::from_secs(3600),
+        deadline: Some(Duration::from_secs(3600)),
         ..wall_params(7)
     })
     .unwrap();
@@ -284,7 +284,7 @@ fn six_dof_wall_with_a_hole() {
         let params = RrtParams {
             edge_resolution: RES,
             max_iterations: 20_000,
-            time_budget: Duration::from_secs(60),
+            deadline: Some(Duration::from_secs(60)),
             seed,
             ..RrtParams::default()
         };
@@ -367,7 +367,7 @@ fn enclosed_goal_spends_the_iteration_budget() {
     let params = RrtParams {
         edge_resolution: 0.01,
         max_iterations: 300,
-        time_budget: Duration::from_secs(30),
+        deadline: None,
         ..RrtParams::default()
     };
     let clock = Instant::now();
@@ -393,11 +393,11 @@ fn enclosed_goal_spends_the_iteration_budget() {
 }
 
 #[test]
-fn enclosed_goal_spends_the_time_budget() {
+fn enclosed_goal_hits_the_safety_deadline() {
     let params = RrtParams {
         edge_resolution: 0.01,
         max_iterations: usize::MAX,
-        time_budget: Duration::from_millis(50),
+        deadline: Some(Duration::from_millis(50)),
         ..RrtParams::default()
     };
     let clock = Instant::now();
@@ -409,17 +409,67 @@ fn enclosed_goal_spends_the_time_budget() {
         &params,
     )
     .unwrap_err();
-    match err {
-        Error::PlanningBudgetSpent {
+    match &err {
+        Error::PlanningDeadline {
+            deadline_s,
             iterations,
-            seconds,
         } => {
-            assert!(iterations > 0 && iterations < usize::MAX);
-            assert!(seconds >= 0.05, "{seconds}");
+            assert_eq!(*deadline_s, 0.05);
+            assert!(*iterations > 0 && *iterations < usize::MAX);
         }
         other => panic!("unexpected {other:?}"),
     }
-    assert!(clock.elapsed() < Duration::from_secs(5));
+    assert!(
+        err.to_string()
+            .starts_with("planning took longer than the safety deadline of 0.05 s"),
+        "{err}"
+    );
+    assert!(clock.elapsed() >= Duration::from_millis(50));
+}
+
+/// The deadline is only a safety net: a search that ends before it returns what it returns
+/// without one, and the iteration budget alone decides when a search gives up.
+#[test]
+fn the_deadline_changes_no_result() {
+    let run = |max_iterations, deadline| {
+        rrt_connect(
+            &[0.1, 0.1],
+            &[0.8, 0.8],
+            &unit_square(),
+            &ring_around_goal,
+            &RrtParams {
+                edge_resolution: 0.01,
+                max_iterations,
+                deadline,
+                ..RrtParams::default()
+            },
+        )
+    };
+    for deadline in [None, Some(Duration::from_secs(3600))] {
+        match run(200, deadline) {
+            Err(Error::PlanningBudgetSpent { iterations, .. }) => assert_eq!(iterations, 200),
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+    let free = |_: &[f64]| true;
+    let wall = |q: &[f64]| !(0.4..0.6).contains(&q[0]) || q[1] > 0.9;
+    for is_free in [&free as &dyn Fn(&[f64]) -> bool, &wall] {
+        let plan = |deadline| {
+            let p = rrt_connect(
+                &[0.1, 0.1],
+                &[0.8, 0.1],
+                &unit_square(),
+                is_free,
+                &RrtParams {
+                    deadline,
+                    ..RrtParams::default()
+                },
+            )
+            .unwrap();
+            (p.waypoints, p.iterations, p.tree_sizes)
+        };
+        assert_eq!(plan(None), plan(Some(Duration::from_secs(3600))));
+    }
 }
 
 /// (name, start, goal, bounds, params) of a call that must be rejected.

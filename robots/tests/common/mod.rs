@@ -22,13 +22,19 @@ pub fn require_command(cmd: &str, args: &[&str], hint: &str) {
     assert!(ok, "required tool `{cmd}` not found: {hint}");
 }
 
-/// The Python interpreter for the peers: `$PYTHON` (the project's venv, set by scripts/test)
-/// or `python3`.
+/// The Python interpreter for the peers, by the rule of the whole workspace (the same as
+/// `integration_tests::python` in `tests/src/lib.rs`, which this crate cannot depend on):
+/// `$PYTHON` when set and not empty (scripts/test sets it to the project's venv), else the
+/// workspace's venv `build/venv/bin/python` when it exists, else `python3` from `PATH`.
 pub fn python() -> String {
-    std::env::var("PYTHON")
-        .ok()
-        .filter(|p| !p.is_empty())
-        .unwrap_or_else(|| "python3".into())
+    if let Some(p) = std::env::var_os("PYTHON").filter(|p| !p.is_empty()) {
+        return p.to_string_lossy().into_owned();
+    }
+    let venv = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../build/venv/bin/python");
+    if venv.exists() {
+        return venv.to_string_lossy().into_owned();
+    }
+    "python3".into()
 }
 
 /// Panics with an install hint when Python cannot import pinocchio.
