@@ -197,6 +197,10 @@ pub(crate) enum Command {
         /// Largest joint change between checked configurations, radians.
         #[arg(long, default_value_t = 0.01)]
         resolution: f64,
+        /// Judge only the robot's recorded motion (joint limits, speeds between consecutive
+        /// robot states), not the plans: for logs without scene frames.
+        #[arg(long)]
+        motion_only: bool,
     },
     /// The paper's benchmark (section IV-A, Fig. 9): naive vs scored grasp order in random
     /// scenes; writes JSON, Markdown and box plots.

@@ -107,7 +107,8 @@ fn run(cli: Cli) -> crate::Result<()> {
             log,
             robot,
             resolution,
-        } => commands::check_plans::check_plans(&log, &robot, resolution),
+            motion_only,
+        } => commands::check_plans::check_plans(&log, &robot, resolution, motion_only),
         Command::RenderPlan {
             scene,
             robot,

@@ -475,6 +475,20 @@ pub fn check_log(jsonl: &Path) -> String {
     ran.stdout
 }
 
+/// [`check_log`] for a log without scene frames (`planner check-plans --motion-only`): the
+/// robot's recorded motion alone, every state within the joint limits and the motion between
+/// consecutive states within the velocity limits.
+pub fn check_motion(jsonl: &Path) -> String {
+    let ran = command_ok(
+        Command::new(built_bin("planner"))
+            .arg("check-plans")
+            .arg("--motion-only")
+            .arg(jsonl),
+    );
+    eprintln!("{}", ran.stdout);
+    ran.stdout
+}
+
 /// `lcm-logger` recording every channel in a namespace into a temporary file, as the demos
 /// record; [`LogRecorder::finish`] stops it and decodes the log with `lcmtool log2json`.
 #[derive(Debug)]

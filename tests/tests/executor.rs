@@ -13,7 +13,8 @@ use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
 use integration_tests::{
-    built_bin, command_ok, lines_of, wait_for_line, KillOnDrop, Netns, Ran, TEST_LCM_URL,
+    built_bin, check_motion, command_ok, lines_of, wait_for_line, KillOnDrop, LogRecorder, Netns,
+    Ran, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::channels;
@@ -76,6 +77,17 @@ impl Executor {
         out
     }
 
+    /// Runs the peer test `name` with every message recorded, and judges the robot's recorded
+    /// motion (`planner check-plans --motion-only`): within the joint limits, and no faster
+    /// than the velocity limits between two published robot states.
+    fn run_peer_recorded(&self, name: &str) -> Ran {
+        let mut recorder = LogRecorder::start(&self.ns, TEST_LCM_URL);
+        let out = self.run_peer(name);
+        let summary = check_motion(&recorder.finish());
+        assert!(summary.contains("check-plans: 0 problems"), "{summary}");
+        out
+    }
+
     /// Checks the executor still runs, and returns what it logged so far.
     fn still_running(&mut self) -> Vec<String> {
         assert!(
@@ -102,7 +114,7 @@ fn executor_publishes_state_and_status_at_their_rates() {
 #[test]
 fn executor_runs_a_valid_plan_to_the_end() {
     let mut ex = start_executor("exec-plan", &[]);
-    ex.run_peer("peer_valid_plan");
+    ex.run_peer_recorded("peer_valid_plan");
     let log = ex.still_running();
     assert!(log.iter().any(|l| l.contains("plan accepted")), "{log:?}");
 }
@@ -110,7 +122,7 @@ fn executor_runs_a_valid_plan_to_the_end() {
 #[test]
 fn executor_rejects_bad_plans_with_reasons() {
     let mut ex = start_executor("exec-reject", &[]);
-    ex.run_peer("peer_rejections");
+    ex.run_peer_recorded("peer_rejections");
     let log = ex.still_running();
     assert!(log.iter().any(|l| l.contains("plan rejected")), "{log:?}");
 }
@@ -118,7 +130,7 @@ fn executor_rejects_bad_plans_with_reasons() {
 #[test]
 fn executor_counts_garbage_and_truncated_packets_and_keeps_running() {
     let mut ex = start_executor("exec-garbage", &[]);
-    ex.run_peer("peer_garbage");
+    ex.run_peer_recorded("peer_garbage");
     let log = ex.still_running();
     assert!(
         log.iter().any(|l| l.contains("bad PLAN message")),
@@ -133,7 +145,7 @@ fn executor_counts_garbage_and_truncated_packets_and_keeps_running() {
 #[test]
 fn executor_halts_a_running_plan_on_a_stop_request() {
     let mut ex = start_executor("exec-stop", &[]);
-    ex.run_peer("peer_stop");
+    ex.run_peer_recorded("peer_stop");
     ex.still_running();
 }
 

@@ -9,8 +9,8 @@ use std::process::Stdio;
 use std::time::Duration;
 
 use integration_tests::{
-    built_bin, check_log, command_ok, echo_lines, lines_of, peer_script, python, wait_for_line,
-    workspace_root, KillOnDrop, LogRecorder, Netns, TEST_LCM_URL,
+    built_bin, check_log, command_ok, echo_lines, hex, lines_of, peer_script, python,
+    wait_for_line, workspace_root, KillOnDrop, LogRecorder, Netns, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{Body, MocapScene, PlannerStatus, Pose, RobotState, TaskRequest};
@@ -100,10 +100,6 @@ fn task(id: i64, object: &str) -> TaskRequest {
         hand: "right".into(),
         ..Default::default()
     }
-}
-
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Publishes (channel, bytes) pairs from the Python peer inside the namespace.

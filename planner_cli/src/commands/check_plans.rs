@@ -111,7 +111,12 @@ struct StateSummary {
 }
 
 /// `planner check-plans`: see the module documentation.
-pub fn check_plans(log: &Path, robot_name: &str, resolution: f64) -> crate::Result<()> {
+pub fn check_plans(
+    log: &Path,
+    robot_name: &str,
+    resolution: f64,
+    motion_only: bool,
+) -> crate::Result<()> {
     let robot = robots::load_robot(robot_name)?;
     let text = std::fs::read_to_string(log).map_err(io_error_on(log))?;
     let bad_line = |n: usize, what: String| {
@@ -139,7 +144,14 @@ pub fn check_plans(log: &Path, robot_name: &str, resolution: f64) -> crate::Resu
     let (mut scene, mut state): (Option<MocapScene>, Option<RobotState>) = (None, None);
     let (mut checked, mut failed) = (0, 0);
     let (mut during, mut replayed_frames) = (0, 0);
-    for (i, e) in entries.iter().enumerate() {
+    // --motion-only: the robot's recorded motion is judged, the plans are not replayed (a log
+    // with no scene, such as the executor's own tests).
+    let replayed = if motion_only {
+        &entries[..0]
+    } else {
+        &entries[..]
+    };
+    for (i, e) in replayed.iter().enumerate() {
         match e.channel.as_str() {
             "MOCAP_SCENE" => scene = serde_json::from_value(e.msg.clone()).ok(),
             "ROBOT_STATE" => state = serde_json::from_value(e.msg.clone()).ok(),
@@ -267,7 +279,13 @@ pub fn check_plans(log: &Path, robot_name: &str, resolution: f64) -> crate::Resu
             _ => {}
         }
     }
-    if checked == 0 {
+    if motion_only && states.pairs == 0 {
+        return Err(crate::Error::InvalidInput(format!(
+            "{}: fewer than two robot states in the log",
+            log.display()
+        )));
+    }
+    if checked == 0 && !motion_only {
         return Err(crate::Error::InvalidInput(format!(
             "{}: no plan in the log",
             log.display()
