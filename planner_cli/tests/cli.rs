@@ -3,30 +3,16 @@
 
 use std::process::Command;
 
-use integration_tests::{command_fails, run_ok, workspace_root};
+use integration_tests::{command_fails, run_ok, workspace_root, PICK_AND_PLACE_PLAN};
 use planner::config::grasps_dir;
 
 #[test]
 fn the_plan_command_prints_a_plan_message() {
     let planner = env!("CARGO_BIN_EXE_planner");
     let scene = workspace_root().join("planner/scenes/pick_and_place.toml");
-    let mut args: Vec<std::ffi::OsString> = [
-        "plan",
-        "--robot",
-        "hrp2",
-        "--hand",
-        "right",
-        "--object",
-        "object2",
-        "--task",
-        "pick-and-place",
-        "--place",
-        "0.38,0,0.7",
-        "--scene",
-    ]
-    .map(Into::into)
-    .to_vec();
-    args.push(scene.clone().into());
+    let mut args: Vec<std::ffi::OsString> =
+        vec!["plan".into(), "--scene".into(), scene.clone().into()];
+    args.extend(PICK_AND_PLACE_PLAN.map(Into::into));
     let plan: lcmtypes::grasp::Plan = serde_json::from_str(&run_ok(planner, &args)).unwrap();
     assert_eq!(plan.num_steps as usize, plan.steps.len());
     assert_eq!(plan.steps[4].step, lcmtypes::grasp::PlanStep::STEP_ATTACH);

@@ -24,6 +24,22 @@ pub fn is_root() -> bool {
         .unwrap_or(false)
 }
 
+/// The arguments of `planner plan` for the pick-and-place of the shipped
+/// `planner/scenes/pick_and_place.toml` (after `plan --scene FILE`): the mug picked with the
+/// right hand and set down at (0.38, 0, 0.7), as scripts/check-outputs plans it.
+pub const PICK_AND_PLACE_PLAN: [&str; 10] = [
+    "--robot",
+    "hrp2",
+    "--hand",
+    "right",
+    "--object",
+    "object2",
+    "--task",
+    "pick-and-place",
+    "--place",
+    "0.38,0,0.7",
+];
+
 /// The root of the workspace.
 pub fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -11,7 +11,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 
-use integration_tests::{built_bin, command_fails, command_ok, workspace_root};
+use integration_tests::{
+    built_bin, command_fails, command_ok, workspace_root, PICK_AND_PLACE_PLAN,
+};
 use serde_json::Value;
 
 /// One way of running the planner.
@@ -53,18 +55,7 @@ fn plans() -> Vec<(&'static str, Vec<String>)> {
     let args = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let mut pick = args(&["plan", "--scene"]);
     pick.push(scene("pick_and_place.toml"));
-    pick.extend(args(&[
-        "--robot",
-        "hrp2",
-        "--hand",
-        "right",
-        "--object",
-        "object2",
-        "--task",
-        "pick-and-place",
-        "--place",
-        "0.38,0,0.7",
-    ]));
+    pick.extend(args(&PICK_AND_PLACE_PLAN));
     let mut regrasp = args(&["plan", "--scene"]);
     regrasp.push(scene("regrasp.toml"));
     regrasp.extend(args(&[

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-use integration_tests::{built_bin, is_root, workspace_root, KillOnDrop};
+use integration_tests::{built_bin, is_root, workspace_root, KillOnDrop, PICK_AND_PLACE_PLAN};
 
 /// The binaries copied out of the target directory.
 const BINARIES: [&str; 5] = ["robots", "planner", "executor", "sim_bridge", "lcmtool"];
@@ -25,18 +25,7 @@ const OVERRIDES: [&str; 4] = [
 ];
 
 /// The `planner plan` arguments of the pick-and-place check, after `--scene FILE`.
-const PLAN_ARGS: [&str; 10] = [
-    "--robot",
-    "hrp2",
-    "--hand",
-    "right",
-    "--object",
-    "object2",
-    "--task",
-    "pick-and-place",
-    "--place",
-    "0.38,0,0.7",
-];
+const PLAN_ARGS: [&str; 10] = PICK_AND_PLACE_PLAN;
 
 /// False, with a message, when the test cannot run for want of root.
 fn can_hide_the_checkout(test: &str) -> bool {
