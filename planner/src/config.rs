@@ -67,15 +67,6 @@ fn materialise(bundle: &assets::Bundle, what: &str, instead: &str) -> Result<Pat
     })
 }
 
-/// For the callers that want a plain path: the path, or one whose name tells the error (so
-/// that reading it fails with a message that says what went wrong).
-fn or_unavailable(r: Result<PathBuf>) -> PathBuf {
-    r.unwrap_or_else(|e| {
-        tracing::error!("{e}");
-        PathBuf::from(format!("<unavailable: {e}>"))
-    })
-}
-
 /// The built-in configuration ([`BUILTIN_CONFIG`]) as a file, unpacked into the user's cache
 /// directory (`$XDG_CACHE_HOME/grasp-stack/config-HASH/planner.toml`, else under
 /// `$HOME/.cache/grasp-stack/`), for people and tools that want to read it.
@@ -96,16 +87,6 @@ pub fn config_path_or(path: Option<&Path>) -> Result<PathBuf> {
         Some(p) => Ok(p),
         None => builtin_config_path(),
     }
-}
-
-/// The configuration file used when none is given on the command line: `$PLANNER_CONFIG` if
-/// set, else the built-in one as a file ([`builtin_config_path`]).
-///
-/// For callers that want a plain path (tests, tools); when the built-in file cannot be
-/// written, the path returned does not exist and its name says why. [`Config::load`] needs no
-/// file for the built-in configuration.
-pub fn default_path() -> PathBuf {
-    or_unavailable(config_path_or(None))
 }
 
 /// The built-in grasp sets ([`BUILTIN_GRASPS`]) unpacked into the user's cache directory
@@ -130,16 +111,6 @@ pub fn grasps_dir_or(dir: Option<&Path>) -> Result<PathBuf> {
     }
 }
 
-/// The grasp sets used when no directory is given: `$PLANNER_GRASPS_DIR` if set, else the
-/// built-in ones ([`builtin_grasps_dir`]).
-///
-/// For callers that want a plain path (tests, tools): when the built-in sets cannot be
-/// written, the path returned does not exist and its name says why. Prefer
-/// [`grasps_dir_or`].
-pub fn grasps_dir() -> PathBuf {
-    or_unavailable(grasps_dir_or(None))
-}
-
 /// Where `planner serve` keeps the grasp sets it computes because a shipped one is missing or
 /// out of date: `dir` if given (the `--grasp-cache` option), else `$PLANNER_GRASP_CACHE` if
 /// set, else `grasp-sets/` in the user's cache directory (`$XDG_CACHE_HOME/grasp-stack/`,
@@ -160,14 +131,6 @@ pub fn grasp_cache_dir_or(dir: Option<&Path>) -> Result<PathBuf> {
                 &format!("give one with --grasp-cache or ${GRASP_CACHE_ENV}"),
             )
         })
-}
-
-/// [`grasp_cache_dir_or`] with no directory given.
-///
-/// For callers that want a plain path (tests, tools): when there is no cache directory, the
-/// path returned does not exist and its name says why.
-pub fn grasp_cache_dir() -> PathBuf {
-    or_unavailable(grasp_cache_dir_or(None))
 }
 
 /// The grasp set of `robot`'s `hand` on `object` from `dir` (files named
@@ -480,7 +443,7 @@ mod tests {
 
     #[test]
     fn the_shipped_file_parses() {
-        let c = Config::read(&default_path()).unwrap();
+        let c = Config::read(&config_path_or(None).unwrap()).unwrap();
         assert!(c.benchmark.contains_key("hrp2"));
         assert!(c.benchmark.contains_key("puma560_barrett"));
         use crate::scoring::ClearanceAt;
@@ -502,7 +465,7 @@ mod tests {
 
     #[test]
     fn the_safety_deadline_parses() {
-        let shipped = Config::read(&default_path()).unwrap();
+        let shipped = Config::read(&config_path_or(None).unwrap()).unwrap();
         assert_eq!(
             shipped.params.motion.rrt.deadline,
             Some(Duration::from_secs(30))
@@ -541,7 +504,7 @@ mod tests {
             );
         }
         if std::env::var_os(CONFIG_ENV).is_none() {
-            let p = default_path();
+            let p = config_path_or(None).unwrap();
             assert!(!p.starts_with(root), "{}", p.display());
             assert_eq!(std::fs::read_to_string(&p).unwrap(), BUILTIN_CONFIG);
             let c = Config::load(None).unwrap();

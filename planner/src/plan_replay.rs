@@ -303,7 +303,7 @@ pub fn object_position(report: &ReplayReport, name: &str) -> Option<Point3<f64>>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{default_path, grasps_dir, load_grasp_set, Config};
+    use crate::config::{grasps_dir_or, load_grasp_set, Config};
     use crate::pick::{plan_pick, PickTask};
     use crate::task_plan::Destination;
 
@@ -315,8 +315,9 @@ mod tests {
     }
 
     fn a_plan(robot: &Robot, scene: &Scene, start: &[f64]) -> Vec<Step> {
-        let cfg = Config::read(&default_path()).unwrap();
-        let set = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
+        let cfg = Config::load(None).unwrap();
+        let set =
+            load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "right", "object2").unwrap();
         let task = PickTask {
             scene,
             object: "object2",

@@ -3,7 +3,7 @@
 
 use plan::{Action, Step};
 use planner::benchmark::{run_scene, BenchmarkSpec};
-use planner::config::{default_path, grasps_dir, load_grasp_set, Config};
+use planner::config::{grasps_dir_or, load_grasp_set, Config};
 use planner::hand_over::{plan_hand_over, HandOverTask, HandUse};
 use planner::motion::plan_reach;
 use planner::pick::{plan_pick, PickTask};
@@ -24,7 +24,7 @@ fn scene_file(name: &str) -> Scene {
 }
 
 fn config() -> Config {
-    Config::read(&default_path()).unwrap()
+    Config::load(None).unwrap()
 }
 
 #[test]
@@ -32,7 +32,7 @@ fn a_pick_and_place_plan_is_complete_and_collision_free() {
     let cfg = config();
     let robot = robots::load_robot("hrp2").unwrap();
     let scene = scene_file("pick_and_place.toml");
-    let set = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
+    let set = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "right", "object2").unwrap();
     let start = robot.named_pose("home").unwrap();
     let place = Pose::translation(0.38, 0.0, 0.7);
     let task = PickTask {
@@ -140,8 +140,8 @@ fn a_hand_over_plan_passes_the_object_between_the_hands_and_places_it_upside_dow
     let cfg = config();
     let robot = robots::load_robot("hrp2").unwrap();
     let scene = scene_file("regrasp.toml");
-    let right = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
-    let left = load_grasp_set(&grasps_dir(), "hrp2", "left", "object2").unwrap();
+    let right = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "right", "object2").unwrap();
+    let left = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "left", "object2").unwrap();
     let start = robot.named_pose("home").unwrap();
     let place = scene.place_target.as_ref().unwrap().pose().unwrap();
     let task = HandOverTask {
@@ -249,8 +249,8 @@ fn a_hand_over_to_the_same_hand_or_to_an_unreachable_place_fails_with_the_reason
     let cfg = config();
     let robot = robots::load_robot("hrp2").unwrap();
     let scene = scene_file("regrasp.toml");
-    let right = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
-    let left = load_grasp_set(&grasps_dir(), "hrp2", "left", "object2").unwrap();
+    let right = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "right", "object2").unwrap();
+    let left = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "left", "object2").unwrap();
     let start = robot.named_pose("home").unwrap();
     let hand = |h, set| HandUse {
         hand: h,
@@ -285,7 +285,7 @@ fn the_approach_path_never_passes_through_an_obstacle() {
     let cfg = config();
     let robot = robots::load_robot("hrp2").unwrap();
     let scene = scene_file("pick_and_place.toml");
-    let set = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
+    let set = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "right", "object2").unwrap();
     let planning = PlanningScene::new(&scene, "object2").unwrap();
     let start = robot.named_pose("home").unwrap();
     let problem = GraspProblem::new(
@@ -329,7 +329,7 @@ fn an_unreachable_object_fails_with_the_reason() {
             b.position = [1.6, 0.0, 0.0];
         }
     }
-    let set = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
+    let set = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "right", "object2").unwrap();
     let start = robot.named_pose("home").unwrap();
     let task = PickTask {
         scene: &scene,
@@ -380,7 +380,7 @@ fn a_boxed_in_object_fails_with_the_reason() {
         "obstacle_box_large",
         &Pose::translation(0.40, -0.15, 0.95),
     ));
-    let set = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
+    let set = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "right", "object2").unwrap();
     let start = robot.named_pose("home").unwrap();
     let task = PickTask {
         scene: &scene,
@@ -407,7 +407,7 @@ fn the_same_seed_gives_the_same_ranking_and_benchmark_numbers() {
     let cfg = config();
     let robot = robots::load_robot("hrp2").unwrap();
     let b = &cfg.benchmark["hrp2"];
-    let set = load_grasp_set(&grasps_dir(), "hrp2", "right", "object2").unwrap();
+    let set = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", "right", "object2").unwrap();
     let spec = BenchmarkSpec {
         hand: "right".into(),
         chain: cfg.chain_for("hrp2", "right").map(str::to_string),

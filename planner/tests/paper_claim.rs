@@ -6,7 +6,7 @@
 //! out-of-sample result that no test was fitted to.
 
 use planner::benchmark::{run_object, BenchmarkSpec};
-use planner::config::{grasps_dir, load_grasp_set, Config};
+use planner::config::{grasps_dir_or, load_grasp_set, Config};
 
 /// Seed of the scenes: the scoring coefficients' tuning seed.
 const SEED: u64 = 5;
@@ -30,7 +30,7 @@ fn scoring_beats_the_random_order_hrp2_object3_seed5() {
     let robot = robots::load_robot("hrp2").unwrap();
     let b = &cfg.benchmark["hrp2"];
     let object = "object3";
-    let set = load_grasp_set(&grasps_dir(), "hrp2", &b.hand, object).unwrap();
+    let set = load_grasp_set(&grasps_dir_or(None).unwrap(), "hrp2", &b.hand, object).unwrap();
     // As `planner benchmark --scenes 20 --seed 5` builds it (planner_cli/src/commands/benchmark.rs).
     let spec = BenchmarkSpec {
         hand: b.hand.clone(),

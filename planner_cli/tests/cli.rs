@@ -4,7 +4,7 @@
 use std::process::Command;
 
 use integration_tests::{command_fails, run_ok, workspace_root, PICK_AND_PLACE_PLAN};
-use planner::config::grasps_dir;
+use planner::config::grasps_dir_or;
 
 #[test]
 fn the_plan_command_prints_a_plan_message() {
@@ -69,7 +69,9 @@ fn output_into_a_reader_that_quits_early_ends_quietly() {
     use std::process::{Command, Stdio};
     // `planner grasps show SET --json | head -c 16`: the reader closes the pipe after 16 bytes of
     // the set's 0.8 MB; the planner must end by SIGPIPE like other Unix tools, without a panic.
-    let set = grasps_dir().join("hrp2_right_object1.grasps");
+    let set = grasps_dir_or(None)
+        .unwrap()
+        .join("hrp2_right_object1.grasps");
     let mut child = Command::new(env!("CARGO_BIN_EXE_planner"))
         .args(["grasps", "show", "--json"])
         .arg(&set)
