@@ -122,31 +122,18 @@ fn json2log_names_the_bad_line() {
             "unknown type",
         ),
     ] {
-        let mut child = Command::new(built_bin("lcmtool"))
-            .args(["json2log", "-"])
-            .arg(&out_log)
-            .stdin(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        child
-            .stdin
-            .take()
-            .unwrap()
-            .write_all(input.as_bytes())
-            .unwrap();
         says(
             expect_failure(
                 &format!("lcmtool json2log of {input:?}"),
-                child.wait_with_output().unwrap(),
+                run_json2log(input, &out_log),
             ),
             needle,
         );
     }
 }
 
-/// `lcmtool json2log - OUT` fed `input`, which must succeed.
-fn json2log(input: &str, out: &std::path::Path) {
+/// `lcmtool json2log - OUT` fed `input` on stdin, run to its end.
+fn run_json2log(input: &str, out: &std::path::Path) -> std::process::Output {
     let mut child = Command::new(built_bin("lcmtool"))
         .args(["json2log", "-"])
         .arg(out)
@@ -160,9 +147,14 @@ fn json2log(input: &str, out: &std::path::Path) {
         .unwrap()
         .write_all(input.as_bytes())
         .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+/// `lcmtool json2log - OUT` fed `input`, which must succeed.
+fn json2log(input: &str, out: &std::path::Path) {
     integration_tests::expect_success(
         &format!("lcmtool json2log of {input:?}"),
-        child.wait_with_output().unwrap(),
+        run_json2log(input, out),
     );
 }
 
