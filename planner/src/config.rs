@@ -28,11 +28,6 @@ pub const GRASP_CACHE_ENV: &str = "PLANNER_GRASP_CACHE";
 /// The shipped configuration, `planner/planner.toml`, built into the binary.
 pub const BUILTIN_CONFIG: &str = include_str!("../planner.toml");
 
-/// The shipped configuration as a bundle of one file, `planner.toml`, for
-/// [`builtin_config_path`].
-pub static BUILTIN_CONFIG_FILES: assets::Bundle =
-    assets::Bundle::new("config", &[("planner.toml", BUILTIN_CONFIG.as_bytes())]);
-
 /// The shipped grasp sets, `planner/grasps/*.grasps`, built into the binary (by `build.rs`).
 pub static BUILTIN_GRASPS: assets::Bundle =
     assets::Bundle::new("grasps", include!(concat!(env!("OUT_DIR"), "/grasps.rs")));
@@ -65,28 +60,6 @@ fn materialise(bundle: &assets::Bundle, what: &str, instead: &str) -> Result<Pat
             &format!("{instead}, or XDG_CACHE_HOME or HOME to a writable directory"),
         )
     })
-}
-
-/// The built-in configuration ([`BUILTIN_CONFIG`]) as a file, unpacked into the user's cache
-/// directory (`$XDG_CACHE_HOME/grasp-stack/config-HASH/planner.toml`, else under
-/// `$HOME/.cache/grasp-stack/`), for people and tools that want to read it.
-pub fn builtin_config_path() -> Result<PathBuf> {
-    let dir = materialise(
-        &BUILTIN_CONFIG_FILES,
-        "the built-in configuration file",
-        &format!("give a configuration with --config or ${CONFIG_ENV}"),
-    )?;
-    Ok(dir.join("planner.toml"))
-}
-
-/// The configuration file: `path` if given (the `--config` option), else `$PLANNER_CONFIG` if
-/// set, else the built-in one as a file ([`builtin_config_path`]). [`Config::load`] takes the
-/// same choice without writing the built-in file.
-pub fn config_path_or(path: Option<&Path>) -> Result<PathBuf> {
-    match path.map(Path::to_path_buf).or_else(|| env_path(CONFIG_ENV)) {
-        Some(p) => Ok(p),
-        None => builtin_config_path(),
-    }
 }
 
 /// The built-in grasp sets ([`BUILTIN_GRASPS`]) unpacked into the user's cache directory
@@ -443,7 +416,7 @@ mod tests {
 
     #[test]
     fn the_shipped_file_parses() {
-        let c = Config::read(&config_path_or(None).unwrap()).unwrap();
+        let c = Config::load(None).unwrap();
         assert!(c.benchmark.contains_key("hrp2"));
         assert!(c.benchmark.contains_key("puma560_barrett"));
         use crate::scoring::ClearanceAt;
@@ -465,7 +438,7 @@ mod tests {
 
     #[test]
     fn the_safety_deadline_parses() {
-        let shipped = Config::read(&config_path_or(None).unwrap()).unwrap();
+        let shipped = Config::load(None).unwrap();
         assert_eq!(
             shipped.params.motion.rrt.deadline,
             Some(Duration::from_secs(30))
@@ -504,11 +477,12 @@ mod tests {
             );
         }
         if std::env::var_os(CONFIG_ENV).is_none() {
-            let p = config_path_or(None).unwrap();
-            assert!(!p.starts_with(root), "{}", p.display());
-            assert_eq!(std::fs::read_to_string(&p).unwrap(), BUILTIN_CONFIG);
+            // The built-in configuration is read from memory, and is the shipped file's.
             let c = Config::load(None).unwrap();
-            assert_eq!(c.robots, Config::read(&p).unwrap().robots);
+            assert_eq!(
+                c.robots,
+                Config::read(&root.join("planner.toml")).unwrap().robots
+            );
         }
         if std::env::var_os(GRASPS_DIR_ENV).is_none() {
             let dir = grasps_dir_or(None).unwrap();

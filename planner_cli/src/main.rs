@@ -71,7 +71,7 @@ fn run(cli: Cli) -> crate::Result<()> {
             serve::serve(&serve::ServeOptions {
                 lcm_url,
                 robot,
-                config: planner::config::config_path_or(setup.config.as_deref())?,
+                config: setup.config.clone(),
                 grasps: setup.grasps()?,
                 grasp_cache: planner::config::grasp_cache_dir_or(grasp_cache.as_deref())?,
                 objects,

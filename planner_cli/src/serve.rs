@@ -23,8 +23,8 @@ pub struct ServeOptions {
     pub lcm_url: Option<String>,
     /// The robot model.
     pub robot: String,
-    /// The configuration file.
-    pub config: PathBuf,
+    /// The configuration file (`None`: `$PLANNER_CONFIG`, else the built-in one).
+    pub config: Option<PathBuf>,
     /// The grasp-set directory.
     pub grasps: PathBuf,
     /// Where grasp sets computed at start-up are kept (a set missing from `grasps` or made
@@ -118,7 +118,7 @@ pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
     let states = lcm.subscribe::<RobotState>(channels::ROBOT_STATE)?;
     let tasks = lcm.subscribe::<TaskRequest>(channels::TASK_REQUEST)?;
     let _handler = lcm.spawn_handler(Duration::from_millis(20));
-    let cfg = Config::read(&opts.config)?;
+    let cfg = Config::load(opts.config.as_deref())?;
     let robot = robots::load_robot(&opts.robot)?;
     // Grasp sets of every hand on every object, loaded once; one that is missing or was made for
     // other models is computed (into the cache, never over the shipped file).
