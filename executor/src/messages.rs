@@ -141,6 +141,7 @@ pub fn robot_state(robot: &KinematicRobot, utime: i64) -> RobotState {
         task_id,
         step_index: count(robot.step_index().unwrap_or(0)),
         mode: mode_code(robot.mode()),
+        ..Default::default()
     }
 }
 
@@ -160,6 +161,7 @@ pub fn status(s: &Status, period_us: f64, jitter_p99_us: f64, utime: i64) -> Exe
         control_period_us: period_us,
         jitter_p99_us,
         reason: s.reason.clone(),
+        ..Default::default()
     }
 }
 
@@ -248,6 +250,7 @@ mod tests {
             task_id: 10 + id,
             num_steps: steps.len() as i32,
             steps,
+            ..Default::default()
         }
     }
 

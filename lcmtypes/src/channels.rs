@@ -17,6 +17,8 @@ pub const PLANNER_STATUS: &str = "PLANNER_STATUS";
 pub const EXECUTOR_STATUS: &str = "EXECUTOR_STATUS";
 /// Requests to halt the executor at once: `grasp.stop_request_t`.
 pub const EXECUTOR_STOP: &str = "EXECUTOR_STOP";
+/// Signed requests to clear the executor's latched stop or fault: `grasp.reset_request_t`.
+pub const EXECUTOR_RESET: &str = "EXECUTOR_RESET";
 
 /// One channel: its name, the LCM type it carries, who publishes it, and at what rate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -72,6 +74,12 @@ pub const ALL: &[Channel] = &[
     Channel {
         name: EXECUTOR_STOP,
         type_name: "grasp.stop_request_t",
+        publisher: "users, demo scripts",
+        rate: "on demand",
+    },
+    Channel {
+        name: EXECUTOR_RESET,
+        type_name: "grasp.reset_request_t",
         publisher: "users, demo scripts",
         rate: "on demand",
     },

@@ -69,6 +69,7 @@ pub fn plan_message(plan: &TaskPlan, plan_id: i64, task_id: i64, utime: i64) -> 
         task_id,
         num_steps: steps.len() as i32,
         steps,
+        ..Default::default()
     }
 }
 

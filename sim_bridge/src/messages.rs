@@ -44,6 +44,7 @@ pub fn scene_message(frame: &Frame, utime: i64) -> MocapScene {
         seq: i64::try_from(frame.seq).unwrap_or(i64::MAX),
         num_bodies: i32::try_from(bodies.len()).unwrap_or(i32::MAX),
         bodies,
+        ..Default::default()
     }
 }
 

@@ -272,6 +272,7 @@ fn plan(id: i64, steps: Vec<PlanStep>) -> Plan {
         task_id: 100 + id,
         num_steps: steps.len() as i32,
         steps,
+        ..Default::default()
     }
 }
 

@@ -65,6 +65,7 @@ fn scene(object: Pose, table_x: f64) -> MocapScene {
         seq: 1,
         num_bodies: bodies.len() as i32,
         bodies,
+        ..Default::default()
     }
 }
 

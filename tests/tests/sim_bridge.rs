@@ -503,6 +503,7 @@ fn scene_log(path: &Path, n: usize) {
                 },
                 model: "object1".into(),
             }],
+            ..Default::default()
         };
         w.write(t, "MOCAP_SCENE", &frame.encode().unwrap()).unwrap();
         w.write(

@@ -41,6 +41,7 @@ fn plan(id: i64) -> Plan {
                 ..Default::default()
             },
         ],
+        ..Default::default()
     }
 }
 

@@ -390,6 +390,7 @@ pub fn samples() -> Vec<(&'static str, Vec<u8>)> {
                 "object1",
             ),
         ],
+        ..Default::default()
     };
     let robot = RobotState {
         utime: 1_700_000_000_000_123,
@@ -406,6 +407,7 @@ pub fn samples() -> Vec<(&'static str, Vec<u8>)> {
         task_id: 3,
         step_index: 1,
         mode: RobotState::MODE_HOLDING,
+        ..Default::default()
     };
     vec![
         encoded(&Pose::default()),
@@ -441,6 +443,7 @@ pub fn samples() -> Vec<(&'static str, Vec<u8>)> {
             place_pose: pose([0.3, 0.3, 1.0], [0.0, 0.0, 0.0, 1.0]),
             hand: "right_hand".into(),
             to_hand: "left_hand".into(),
+            ..Default::default()
         }),
         encoded(&JointTrajectory::default()),
         encoded(&trajectory(&arm, 3)),
@@ -462,6 +465,7 @@ pub fn samples() -> Vec<(&'static str, Vec<u8>)> {
                 body("object1", Body::KIND_TARGET_OBJECT, "object_t"),
                 body("table", Body::KIND_TABLE, "table_t"),
             ],
+            ..Default::default()
         }),
         encoded(&RobotState::default()),
         encoded(&robot),
@@ -481,6 +485,7 @@ pub fn samples() -> Vec<(&'static str, Vec<u8>)> {
             last_plan_ms: 340.25,
             grasps_tested: 17,
             reason: String::new(),
+            ..Default::default()
         }),
         encoded(&PlannerStatus {
             state: PlannerStatus::STATE_FAILED,
@@ -503,6 +508,7 @@ pub fn samples() -> Vec<(&'static str, Vec<u8>)> {
             control_period_us: 10_000.0,
             jitter_p99_us: 85.5,
             reason: String::new(),
+            ..Default::default()
         }),
         encoded(&ExecutorStatus {
             state: ExecutorStatus::STATE_FAULT,
