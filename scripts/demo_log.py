@@ -5,6 +5,9 @@ import statistics
 
 STEP_NAMES = ["trajectory", "close", "open", "attach", "detach"]
 
+# The channels whose messages carry an `auth` field (docs/security.md).
+SIGNED_CHANNELS = ["TASK_REQUEST", "PLAN", "MOCAP_SCENE", "ROBOT_STATE", "EXECUTOR_RESET"]
+
 
 class DemoLog:
     """The messages of a log, by channel."""
@@ -71,6 +74,34 @@ class DemoLog:
         jit = [s["msg"]["jitter_p99_us"] for s in self.statuses]
         if jit:
             print("  executor period jitter p99: %.1f us (last status)" % jit[-1])
+        for line in self.authentication():
+            print("  " + line)
+
+    def authentication(self):
+        """Lines on the run's authentication: per channel whose messages carry `auth`, how
+        many were signed (a non-zero tag) and by whom; what the planner and the executor
+        refused (the counts of their last status) and whether one ran --insecure."""
+        parts = []
+        for channel in SIGNED_CHANNELS:
+            msgs = [e["msg"] for e in self.by(channel) if "auth" in e["msg"]]
+            if not msgs:
+                continue
+            signed = [m for m in msgs if any(m["auth"]["tag"])]
+            senders = sorted({m["auth"]["sender"] for m in signed})
+            parts.append("%s %d/%d%s" % (channel, len(signed), len(msgs),
+                                         " (%s)" % ", ".join(senders) if senders else ""))
+        lines = ["signed messages: " + ("; ".join(parts) if parts else "none in the log")]
+        for channel, who in (("PLANNER_STATUS", "planner"), ("EXECUTOR_STATUS", "executor")):
+            statuses = [e["msg"] for e in self.by(channel)]
+            if not statuses or "refused_counts" not in statuses[-1]:
+                continue
+            last = statuses[-1]
+            refused = ["%d %s" % (n, r) for r, n in
+                       zip(last["refused_reasons"], last["refused_counts"]) if n]
+            lines.append("%s refused: %s%s" % (who, ", ".join(refused) or "nothing",
+                                               "; RUNNING INSECURE (no key)"
+                                               if last.get("insecure") else ""))
+        return lines
 
 
 def held_by(state, hand):

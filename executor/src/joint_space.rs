@@ -21,7 +21,7 @@ pub struct JointSpace {
 
 impl JointSpace {
     /// A joint space from its parts. Names must be unique and limits ordered
-    /// (`lower <= upper`, `velocity >= 0`, none NaN).
+    /// (`lower <= upper`, `velocity >= 0`, `acceleration > 0`, none NaN).
     pub fn new(
         robot: &str,
         names: Vec<String>,
@@ -45,10 +45,12 @@ impl JointSpace {
                 || l.lower > l.upper
                 || l.velocity.is_nan()
                 || l.velocity < 0.0
+                || l.acceleration.is_nan()
+                || l.acceleration <= 0.0
             {
                 return Err(Error::InvalidInput(format!(
-                    "joint '{n}': bad limits [{}, {}], velocity {}",
-                    l.lower, l.upper, l.velocity
+                    "joint '{n}': bad limits [{}, {}], velocity {}, acceleration {}",
+                    l.lower, l.upper, l.velocity, l.acceleration
                 )));
             }
         }
@@ -66,8 +68,8 @@ impl JointSpace {
         })
     }
 
-    /// The joint space of a robot model: `model.dof_names()` with `model.dof_limits()`, and
-    /// `robot.hands` in their order.
+    /// The joint space of a robot model: `model.dof_names()` with `model.dof_limits()` and
+    /// `robot.dof_accelerations()`, and `robot.hands` in their order.
     pub fn from_robot(robot: &robots::Robot) -> Result<JointSpace> {
         let names = robot
             .model
@@ -79,10 +81,12 @@ impl JointSpace {
             .model
             .dof_limits()
             .into_iter()
-            .map(|l| JointLimits {
+            .zip(robot.dof_accelerations())
+            .map(|(l, acceleration)| JointLimits {
                 lower: l.lower,
                 upper: l.upper,
                 velocity: l.velocity,
+                acceleration,
             })
             .collect();
         let hands = robot.hands.iter().map(|h| h.name.clone()).collect();

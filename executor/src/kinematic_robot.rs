@@ -1,17 +1,21 @@
 //! The kinematic robot: joint positions and velocities, what each hand holds and whether it is
 //! closed, and the plan it runs.
 //!
-//! [`KinematicRobot::advance`] moves time forward by `dt`: the running step's trajectory is
-//! interpolated linearly between its points (joints it does not name keep their values; the
-//! velocity of a moving joint is the slope of its segment, of the others 0); when a step's time
-//! is up its joints are put at its last point and the time left over runs the next step, so a
-//! plan takes exactly the sum of its steps' durations whatever the tick. Close-hand and
+//! [`KinematicRobot::advance`] moves time forward by `dt` along the plan's one continuous path
+//! ([`crate::envelope::Path`]: the steps joined from where the robot was, each step's first
+//! point replaced by where the path is), interpolated linearly between its knots (the velocity
+//! is the slope of the segment); when a step's time is up the time left over runs the next
+//! step, so a plan takes exactly the sum of its steps' durations whatever the tick, and the
+//! robot never jumps at a step's seam. Close-hand and
 //! open-hand steps move the fingers like trajectories and then mark the hand closed or open;
 //! attach and detach steps take no time and change what the hand holds. Without a plan the
 //! robot holds its position with zero velocity; [`KinematicRobot::stop`] halts it at once.
 
 use crate::error::{Error, Result};
 use crate::joint_space::JointSpace;
+use std::sync::Arc;
+
+use crate::envelope::Path;
 use crate::plan_check::{self, CheckConfig, CheckedPlan, Rejection};
 use plan::Kind;
 
@@ -26,8 +30,7 @@ pub enum Mode {
     Holding,
     /// Halted by a stop request; holding where it stopped.
     Stopped,
-    /// Something went wrong; holding (not entered by this implementation, kept for the
-    /// message's `MODE_FAULT`).
+    /// A fault abandoned the plan; holding where it was.
     Fault,
 }
 
@@ -78,8 +81,9 @@ pub enum Event {
 #[derive(Debug, Clone)]
 struct Run {
     plan: CheckedPlan,
+    path: Arc<Path>,
     step: usize,
-    /// Time into the current step (s).
+    /// Time on the path (s).
     t: f64,
     started: bool,
 }
@@ -100,17 +104,36 @@ impl KinematicRobot {
     /// A robot at configuration `q0` (one finite value per joint, within the limits), hands
     /// open and empty, idle.
     pub fn new(space: JointSpace, q0: Vec<f64>) -> Result<KinematicRobot> {
+        let hands = space.hands().len();
+        KinematicRobot::with_state(space, q0, vec![String::new(); hands], vec![false; hands])
+    }
+
+    /// A robot at configuration `q0` whose hands hold `held` and are closed as `closed` (in the
+    /// joint space's hand order; e.g. as saved before a restart), idle.
+    pub fn with_state(
+        space: JointSpace,
+        q0: Vec<f64>,
+        held: Vec<String>,
+        closed: Vec<bool>,
+    ) -> Result<KinematicRobot> {
         space
             .check_config(&q0, 1e-9)
             .map_err(|e| Error::InvalidInput(format!("start configuration: {e}")))?;
-        let n = space.dof();
         let hands = space.hands().len();
+        if held.len() != hands || closed.len() != hands {
+            return Err(Error::InvalidInput(format!(
+                "{} held objects and {} hand states for the {hands} hands",
+                held.len(),
+                closed.len()
+            )));
+        }
+        let n = space.dof();
         Ok(KinematicRobot {
             space,
             q: q0,
             qd: vec![0.0; n],
-            held: vec![String::new(); hands],
-            closed: vec![false; hands],
+            held,
+            closed,
             mode: Mode::Idle,
             run: None,
         })
@@ -151,6 +174,11 @@ impl KinematicRobot {
         self.run.as_ref().map(|r| &r.plan)
     }
 
+    /// The running plan's path and the time on it, if a plan runs.
+    pub fn progress(&self) -> Option<(&Arc<Path>, f64)> {
+        self.run.as_ref().map(|r| (&r.path, r.t))
+    }
+
     /// The index of the running step, if a plan runs.
     pub fn step_index(&self) -> Option<usize> {
         self.run.as_ref().map(|r| r.step)
@@ -176,8 +204,9 @@ impl KinematicRobot {
         plan_check::check_start(plan, &self.space, &self.q, &self.held, cfg)
     }
 
-    /// Checks `plan` ([`KinematicRobot::check`]) and starts it: the first [`advance`] runs its
-    /// first step from time 0.
+    /// Checks `plan` ([`KinematicRobot::check`]), joins it into its path from where the robot
+    /// is ([`Path::build`]: the envelope's velocity, acceleration and duration rules) and
+    /// starts it: the first [`advance`] runs its first step from time 0.
     ///
     /// [`advance`]: KinematicRobot::advance
     pub fn start(
@@ -186,25 +215,70 @@ impl KinematicRobot {
         cfg: &CheckConfig,
     ) -> std::result::Result<(), Rejection> {
         self.check(&plan, cfg)?;
+        let path = Path::build(&plan, &self.q, &self.space, &cfg.envelope())
+            .map_err(Rejection::Envelope)?;
+        self.begin(plan, Arc::new(path));
+        Ok(())
+    }
+
+    /// Starts `plan` along `path`, built and checked elsewhere (off the control thread) from
+    /// `held` and the path's first configuration: refused unless no plan runs, the robot is
+    /// exactly there and holds what it held then, and the plan passes
+    /// [`KinematicRobot::check`].
+    pub fn start_checked(
+        &mut self,
+        plan: CheckedPlan,
+        path: Arc<Path>,
+        held: &[String],
+        cfg: &CheckConfig,
+    ) -> std::result::Result<(), Rejection> {
+        self.check(&plan, cfg)?;
+        if path.positions().first().map(Vec::as_slice) != Some(&self.q[..]) || held != self.held {
+            return Err(Rejection::StateChanged);
+        }
+        self.begin(plan, path);
+        Ok(())
+    }
+
+    fn begin(&mut self, plan: CheckedPlan, path: Arc<Path>) {
         self.run = Some(Run {
             plan,
+            path,
             step: 0,
             t: 0.0,
             started: false,
         });
         self.mode = Mode::Executing;
-        Ok(())
     }
 
     /// Halts at once: the plan is dropped, velocities are zero, the robot holds where it is.
     /// Returns the id of the plan that was running and the index of its step, if one was.
     pub fn stop(&mut self) -> Option<(i64, usize)> {
+        self.halt(Mode::Stopped)
+    }
+
+    /// Like [`KinematicRobot::stop`], for a fault: the robot holds where it is, in
+    /// [`Mode::Fault`].
+    pub fn fault(&mut self) -> Option<(i64, usize)> {
+        self.halt(Mode::Fault)
+    }
+
+    /// Leaves [`Mode::Stopped`] or [`Mode::Fault`] for [`Mode::Holding`] (after a reset);
+    /// nothing else changes.
+    pub fn clear_halt(&mut self) {
+        if matches!(self.mode, Mode::Stopped | Mode::Fault) {
+            self.mode = Mode::Holding;
+        }
+    }
+
+    fn halt(&mut self, mode: Mode) -> Option<(i64, usize)> {
         self.qd.fill(0.0);
-        self.mode = Mode::Stopped;
+        self.mode = mode;
         self.run.take().map(|r| (r.plan.plan_id(), r.step))
     }
 
-    /// Moves time forward by `dt` seconds (NaN or negative counts as 0) and says what happened.
+    /// Moves time forward by `dt` seconds (NaN or negative counts as 0) along the running
+    /// plan's path and says what happened.
     pub fn advance(&mut self, dt: f64) -> Vec<Event> {
         let mut events = Vec::new();
         self.qd.fill(0.0);
@@ -222,11 +296,15 @@ impl KinematicRobot {
             return events;
         };
         r.t += dt;
+        r.path.at(r.t, q, qd);
         loop {
-            let Some(step) = r.plan.steps().get(r.step) else {
+            let (Some(step), Some(span)) = (r.plan.steps().get(r.step), r.path.spans().get(r.step))
+            else {
                 events.push(Event::PlanFinished {
                     plan_id: r.plan.plan_id(),
                 });
+                q.copy_from_slice(r.path.end());
+                qd.fill(0.0);
                 *run = None;
                 *mode = Mode::Holding;
                 break;
@@ -235,47 +313,31 @@ impl KinematicRobot {
                 r.started = true;
                 events.push(Event::StepStarted { index: r.step });
             }
-            match step.kind() {
-                Kind::Move | Kind::CloseHand | Kind::OpenHand => {
-                    let duration = step.duration();
-                    if r.t < duration {
-                        interpolate(step.times(), step.positions(), step.joints(), r.t, q, qd);
-                        break;
+            if span.end > r.t {
+                break;
+            }
+            if let Some(h) = step.hand() {
+                match step.kind() {
+                    Kind::CloseHand => {
+                        closed[h] = true;
+                        events.push(Event::HandClosed { hand: h });
                     }
-                    if let Some(last) = step.positions().last() {
-                        for (&j, &v) in step.joints().iter().zip(last) {
-                            q[j] = v;
-                        }
+                    Kind::OpenHand => {
+                        closed[h] = false;
+                        events.push(Event::HandOpened { hand: h });
                     }
-                    r.t -= duration;
-                    if let Some(h) = step.hand() {
-                        match step.kind() {
-                            Kind::CloseHand => {
-                                closed[h] = true;
-                                events.push(Event::HandClosed { hand: h });
-                            }
-                            Kind::OpenHand => {
-                                closed[h] = false;
-                                events.push(Event::HandOpened { hand: h });
-                            }
-                            _ => {}
-                        }
-                    }
-                }
-                Kind::Attach => {
-                    if let Some(h) = step.hand() {
+                    Kind::Attach => {
                         held[h] = step.object().to_string();
                         events.push(Event::Attached {
                             hand: h,
                             object: step.object().to_string(),
                         });
                     }
-                }
-                Kind::Detach => {
-                    if let Some(h) = step.hand() {
+                    Kind::Detach => {
                         let object = std::mem::take(&mut held[h]);
                         events.push(Event::Detached { hand: h, object });
                     }
+                    Kind::Move => {}
                 }
             }
             events.push(Event::StepFinished { index: r.step });
@@ -283,36 +345,6 @@ impl KinematicRobot {
             r.started = false;
         }
         events
-    }
-}
-
-/// Positions and velocities at time `t` (with `times[0] <= t < times[last]`) of a trajectory.
-fn interpolate(
-    times: &[f64],
-    positions: &[Vec<f64>],
-    joints: &[usize],
-    t: f64,
-    q: &mut [f64],
-    qd: &mut [f64],
-) {
-    // The segment [times[k], times[k + 1]) holding t.
-    let k = times
-        .partition_point(|&x| x <= t)
-        .saturating_sub(1)
-        .min(times.len().saturating_sub(2));
-    let (Some(&t0), Some(&t1), Some(a), Some(b)) = (
-        times.get(k),
-        times.get(k + 1),
-        positions.get(k),
-        positions.get(k + 1),
-    ) else {
-        return;
-    };
-    let span = t1 - t0;
-    let s = ((t - t0) / span).clamp(0.0, 1.0);
-    for (c, &j) in joints.iter().enumerate() {
-        q[j] = a[c] + s * (b[c] - a[c]);
-        qd[j] = (b[c] - a[c]) / span;
     }
 }
 

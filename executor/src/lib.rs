@@ -6,7 +6,12 @@
 //! - plans are the `plan` crate's ([`plan::Plan`]: steps, each a label and a typed
 //!   [`plan::Action`]), checked by its trajectory check;
 //! - [`joint_space`]: the robot's actuated joints, their limits and its hands;
-//! - [`plan_check`]: whether a plan may run, and if not, the reason;
+//! - [`plan_check`]: whether a plan's steps may run, and if not, the reason;
+//! - [`envelope`]: the plan joined into one continuous timed path, checked as a whole
+//!   (start, velocity, acceleration, duration);
+//! - [`scene_check`]: the path against the robot itself and the latest scene (collisions),
+//!   and which attaches the scene allows;
+//! - [`state_file`]: the robot's last commanded state on disk, to restart from;
 //! - [`kinematic_robot`]: the robot's state and the running plan, advanced by `dt`;
 //! - [`service`]: plans and stop requests in, statuses out, with the counters;
 //! - [`control_loop`]: the fixed-rate loop and its jitter statistics;
@@ -15,11 +20,14 @@
 #![warn(missing_docs)]
 
 pub mod control_loop;
+pub mod envelope;
 pub mod error;
 pub mod joint_space;
 pub mod kinematic_robot;
 pub mod plan_check;
+pub mod scene_check;
 pub mod service;
+pub mod state_file;
 
 pub use control_loop::{ControlLoop, FixedRate, PeriodStats, Tick};
 pub use error::{Error, Result};
@@ -41,6 +49,7 @@ pub(crate) mod test_support {
             lower,
             upper,
             velocity,
+            acceleration: 10.0,
         };
         JointSpace::new(
             "toy",

@@ -8,8 +8,9 @@
 use executor::joint_space::JointSpace;
 use executor::kinematic_robot::{KinematicRobot, Mode};
 use executor::plan_check::{self, CheckConfig, CheckedPlan, PlanIds, Rejection, StepRef};
+use executor::scene_check::{BodyKind, SceneBody};
 use executor::service::{State, Status};
-use lcmtypes::grasp::{self, ExecutorStatus, Pose, RobotState};
+use lcmtypes::grasp::{self, Body, ExecutorStatus, MocapScene, Pose, RobotState};
 use plan::{Plan, Step};
 
 /// A `PLAN` message with a step of an unknown kind: the steps before it, and it.
@@ -145,8 +146,54 @@ pub fn robot_state(robot: &KinematicRobot, utime: i64) -> RobotState {
     }
 }
 
-/// The `EXECUTOR_STATUS` message of a status with the loop's timing (µs).
-pub fn status(s: &Status, period_us: f64, jitter_p99_us: f64, utime: i64) -> ExecutorStatus {
+/// The bodies of a `MOCAP_SCENE` message, for the scene check.
+///
+/// # Errors
+///
+/// A sentence naming the first body with an unknown kind or a bad pose.
+pub fn scene_bodies(m: &MocapScene) -> Result<Vec<SceneBody>, String> {
+    m.bodies
+        .iter()
+        .map(|b| {
+            let kind = match b.kind {
+                Body::KIND_ROBOT_BASE => BodyKind::RobotBase,
+                Body::KIND_TARGET_OBJECT => BodyKind::TargetObject,
+                Body::KIND_OBSTACLE => BodyKind::Obstacle,
+                Body::KIND_TABLE => BodyKind::Table,
+                Body::KIND_CONTAINER => BodyKind::Container,
+                k => return Err(format!("scene body '{}' has an unknown kind {k}", b.name)),
+            };
+            let pose = scene::scene::pose_from_parts(&b.pose.position, &b.pose.orientation)
+                .map_err(|r| format!("scene body '{}': {r}", b.name))?;
+            Ok(SceneBody {
+                name: b.name.clone(),
+                kind,
+                model: b.model.clone(),
+                pose,
+            })
+        })
+        .collect()
+}
+
+/// What the status channel says of the authentication: the refusals counted, by reason, and
+/// whether the process runs without a key.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AuthReport {
+    /// Refused messages by reason.
+    pub refused: Vec<(String, i64)>,
+    /// Running with `--insecure`.
+    pub insecure: bool,
+}
+
+/// The `EXECUTOR_STATUS` message of a status with the loop's timing (µs) and the
+/// authentication report.
+pub fn status(
+    s: &Status,
+    period_us: f64,
+    jitter_p99_us: f64,
+    utime: i64,
+    auth: &AuthReport,
+) -> ExecutorStatus {
     ExecutorStatus {
         utime,
         state: state_code(s.state),
@@ -161,7 +208,10 @@ pub fn status(s: &Status, period_us: f64, jitter_p99_us: f64, utime: i64) -> Exe
         control_period_us: period_us,
         jitter_p99_us,
         reason: s.reason.clone(),
-        ..Default::default()
+        num_refused: count(auth.refused.len()),
+        refused_reasons: auth.refused.iter().map(|(r, _)| r.clone()).collect(),
+        refused_counts: auth.refused.iter().map(|(_, n)| *n).collect(),
+        insecure: auth.insecure,
     }
 }
 
@@ -178,6 +228,7 @@ mod tests {
             lower,
             upper,
             velocity,
+            acceleration: 10.0,
         };
         JointSpace::new(
             "toy",

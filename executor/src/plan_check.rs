@@ -22,6 +22,7 @@
 use plan::{Action, Kind, Plan, StartCheck, StartProblem, Step, Tolerances, Trajectory};
 pub use plan::{StepRef, TrajectoryProblem};
 
+use crate::envelope::{EnvelopeConfig, EnvelopeError};
 use crate::error::{Error, Result};
 use crate::joint_space::JointSpace;
 
@@ -36,6 +37,8 @@ pub struct CheckConfig {
     pub velocity_tolerance: f64,
     /// Allowed excess over a joint's position limits (rad or m). Default 1e-6.
     pub position_tolerance: f64,
+    /// The longest plan accepted (s). Default 300.
+    pub max_plan_duration: f64,
 }
 
 impl Default for CheckConfig {
@@ -45,6 +48,7 @@ impl Default for CheckConfig {
             start_tolerance: t.start,
             velocity_tolerance: t.velocity,
             position_tolerance: t.position,
+            max_plan_duration: EnvelopeConfig::default().max_duration,
         }
     }
 }
@@ -61,7 +65,17 @@ impl CheckConfig {
         }
     }
 
-    /// Checks that every tolerance is finite and not negative.
+    /// The settings of the plan's envelope ([`crate::envelope`]): the same start and
+    /// relative velocity tolerances (also used for accelerations), and the longest plan.
+    pub fn envelope(&self) -> EnvelopeConfig {
+        EnvelopeConfig {
+            start_tolerance: self.start_tolerance,
+            relative_tolerance: self.velocity_tolerance,
+            max_duration: self.max_plan_duration,
+        }
+    }
+
+    /// Checks that every tolerance is finite and not negative, and the longest plan positive.
     ///
     /// # Errors
     ///
@@ -69,7 +83,14 @@ impl CheckConfig {
     pub fn validate(&self) -> Result<()> {
         self.tolerances()
             .validate()
-            .map_err(|e| Error::InvalidInput(e.to_string()))
+            .map_err(|e| Error::InvalidInput(e.to_string()))?;
+        if self.max_plan_duration.is_nan() || self.max_plan_duration <= 0.0 {
+            return Err(Error::InvalidInput(format!(
+                "the longest plan must be a positive number of seconds, got {}",
+                self.max_plan_duration
+            )));
+        }
+        Ok(())
     }
 }
 
@@ -136,6 +157,23 @@ pub enum Rejection {
         /// The plan being executed.
         plan_id: i64,
     },
+    /// The plan's path breaks a rule of the envelope: start, velocity, acceleration,
+    /// duration, collision or attach ([`crate::envelope`], [`crate::scene_check`]).
+    Envelope(EnvelopeError),
+    /// No scene frame recent enough to check the plan's collisions against.
+    NoFreshScene {
+        /// The age of the last frame (s), `None` when none was received.
+        age: Option<f64>,
+        /// The largest age accepted (s).
+        limit: f64,
+    },
+    /// The executor is stopped (a stop request latched) until a signed reset.
+    Stopped {
+        /// The stop's reason.
+        reason: String,
+    },
+    /// The robot moved, or its hands changed, between the plan's check and its start.
+    StateChanged,
 }
 
 impl std::fmt::Display for Rejection {
@@ -183,6 +221,26 @@ impl std::fmt::Display for Rejection {
             }
             Start(problem) => write!(f, "{problem}"),
             Busy { plan_id } => write!(f, "busy with plan {plan_id}"),
+            Envelope(e) => write!(f, "{e}"),
+            NoFreshScene { age: None, limit } => write!(
+                f,
+                "no fresh scene: no MOCAP_SCENE received (plans are checked against a scene at most {limit} s old)"
+            ),
+            NoFreshScene {
+                age: Some(age),
+                limit,
+            } => write!(
+                f,
+                "no fresh scene: the last MOCAP_SCENE is {age:.1} s old (limit {limit} s)"
+            ),
+            Stopped { reason } => write!(
+                f,
+                "stopped ({reason}): send a signed EXECUTOR_RESET to resume"
+            ),
+            StateChanged => write!(
+                f,
+                "the robot's state changed while the plan was checked; plan again from the new state"
+            ),
         }
     }
 }

@@ -1,30 +1,53 @@
 //! `executor serve`: the threads and channels around the library.
 //!
-//! - **lcm-rx** handles LCM (`handle_timeout`), decodes `PLAN` and `EXECUTOR_STOP`, runs the
-//!   state-free plan checks ([`executor::plan_check::prepare`]) and passes the results, in
-//!   arrival order, to the control thread on a crossbeam channel.
-//! - **control** wakes at the control rate ([`ControlLoop`]): it advances the robot by the time
-//!   since the last tick, then applies what arrived (at most [`MAX_INPUTS_PER_TICK`] per tick, so
-//!   that a flood cannot stall the loop; a stop request thus halts the robot within one tick),
-//!   and hands the messages to publish to the publishing thread: `ROBOT_STATE` at the state rate,
-//!   `EXECUTOR_STATUS` for every status change and at least at the status rate.
-//! - **lcm-tx** publishes them, so that no system call of LCM runs on the control thread.
+//! - **lcm-rx** handles LCM (`handle_timeout`), decodes `PLAN`, `EXECUTOR_STOP`,
+//!   `EXECUTOR_RESET` and `MOCAP_SCENE`, checks the authentication of all but the stop (a stop
+//!   is always obeyed, signed or not; see docs/security.md) and passes stops, resets and
+//!   undecodable messages to the control thread, plans and scenes to the checking thread.
+//! - **check** builds each plan's path from where the robot is and checks it as a whole
+//!   ([`executor::envelope`], [`executor::scene_check`]: velocity, acceleration, duration,
+//!   collisions with the robot itself and the latest scene, attaches), off the control thread;
+//!   and re-checks the rest of the running plan against each new scene at the re-check rate,
+//!   with a bounded number of samples, asking the control thread to hold the robot when an
+//!   obstacle moved into it.
+//! - **control** wakes at the control rate ([`ControlLoop`]): it first applies what arrived (at
+//!   most [`MAX_INPUTS_PER_TICK`] per tick, so that a flood cannot stall the loop; a stop thus
+//!   halts the robot before it moves again), then advances the robot by the time since the last
+//!   tick but never by more than one period, and when the loop was late by more than the
+//!   margin, holds the robot in FAULT instead. It hands the messages to publish to the
+//!   publishing thread (`ROBOT_STATE` at the state rate, `EXECUTOR_STATUS` for every status
+//!   change and at least at the status rate) and the state to save to the saving thread.
+//! - **lcm-tx** signs and publishes, so that no system call of LCM runs on the control thread.
+//! - **save** writes the state file fifty times a second while the robot moves, and on every
+//!   stop or fault.
 //!
-//! The process runs until it is killed (SIGTERM/SIGINT end it at once; it holds no file or
-//! other state that would need a clean shutdown), or until a thread fails.
+//! The process runs until it is killed (SIGTERM/SIGINT end it at once; the state file is
+//! always whole, see [`executor::state_file`]), or until a thread fails.
 
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use crossbeam_channel::{Receiver, Sender, TryRecvError, TrySendError};
+use auth::{KeyArgs, Signer, Verifier};
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TryRecvError, TrySendError};
 use executor::control_loop::{period_of, ControlLoop};
+use executor::envelope::{EnvelopeError, Path};
 use executor::error::{Error, Result};
-use executor::plan_check::{CheckConfig, CheckedPlan, PlanIds, Rejection};
-use executor::{JointSpace, KinematicRobot, Service};
+use executor::plan_check::{self, CheckConfig, CheckedPlan, PlanIds, Rejection};
+use executor::scene_check::{self, Scene, SceneBuilder, SceneCheckConfig};
+use executor::state_file::{self, SavedState, StateFileError};
+use executor::{JointSpace, KinematicRobot, Mode, Service};
 use lcmtypes::channels;
-use lcmtypes::grasp::{self, ExecutorStatus, RobotState, StopRequest};
+use lcmtypes::grasp::{self, ExecutorStatus, MocapScene, ResetRequest, RobotState, StopRequest};
+
+use crate::messages::AuthReport;
 
 /// Inputs applied by the control thread in one tick, at most.
 pub const MAX_INPUTS_PER_TICK: usize = 64;
+
+/// How often the state file is written while the robot runs: a restart after a kill goes on
+/// at most this much motion behind (6 mm at the hand at 0.3 rad/s).
+const SAVE_PERIOD: Duration = Duration::from_millis(20);
 
 /// Options of `executor serve`.
 #[derive(clap::Args, Debug)]
@@ -41,7 +64,8 @@ pub struct ServeArgs {
     /// ROBOT_STATE rate (Hz), at most the control rate.
     #[arg(long, default_value_t = 100.0)]
     state_rate: f64,
-    /// The named pose the robot starts in ("home", "ready", "zero", …).
+    /// The named pose the robot starts in ("home", "ready", "zero", …) when there is no
+    /// usable state file.
     #[arg(long, default_value = "home")]
     start_pose: String,
     /// How far (rad or m, per joint) a plan may start from the current state.
@@ -56,20 +80,83 @@ pub struct ServeArgs {
     /// The jitter p99 is taken over the periods of this many seconds.
     #[arg(long, default_value_t = 10.0)]
     jitter_window: f64,
+    /// The longest plan accepted (s).
+    #[arg(long, default_value_t = 300.0)]
+    max_plan_duration: f64,
+    /// Plans are refused unless a MOCAP_SCENE younger than this (s) was received.
+    #[arg(long, default_value_t = 1.0)]
+    scene_timeout: f64,
+    /// When the control loop is late by more than this many periods, the robot is held in
+    /// FAULT (it never catches up: a tick advances it by one period at most). On a virtual
+    /// machine that takes its CPUs away for tens of milliseconds, raise it.
+    #[arg(long, default_value_t = 5, env = "EXECUTOR_LATE_MARGIN")]
+    late_margin: u32,
+    /// How often (Hz) the rest of the running plan is re-checked against the latest scene.
+    #[arg(long, default_value_t = 10.0)]
+    recheck_rate: f64,
+    /// Samples of the path checked per re-check, at most (the nearest in time first).
+    #[arg(long, default_value_t = 4000)]
+    recheck_samples: usize,
+    /// Largest joint motion (rad or m) between two configurations checked for collisions.
+    #[arg(long, default_value_t = 0.005)]
+    collision_step: f64,
+    /// The deepest (m) a link may reach into a scene body before it counts as a collision
+    /// (collisions are checked at samples; the planner's fall elsewhere on the same path).
+    #[arg(long, default_value_t = 0.001)]
+    collision_tolerance: f64,
+    /// How far (m) an object's bounding box may be from the palm for the hand to attach it.
+    #[arg(long, default_value_t = 0.05)]
+    attach_reach: f64,
+    /// Real-time (SCHED_FIFO) priority of the control thread, 1–99; 0 leaves it an ordinary
+    /// thread. Without it a loaded machine can stall the loop past the late margin.
+    #[arg(long, default_value_t = 50)]
+    realtime_priority: i32,
+    /// Accepted clock difference (s) of signed messages.
+    #[arg(long, default_value_t = 2.0)]
+    auth_window: f64,
+    /// The file the robot's state is kept in, to restart from (default:
+    /// $XDG_STATE_HOME/grasp-stack/executor-ROBOT.toml, else ~/.local/state/…).
+    #[arg(long)]
+    state_file: Option<PathBuf>,
+    #[command(flatten)]
+    key: KeyArgs,
 }
 
 /// What the receiving thread passes to the control thread.
 enum Input {
-    Plan(PlanIds, Box<std::result::Result<CheckedPlan, Rejection>>),
+    /// A plan checked by the checking thread: its path, from the robot's state then.
+    Checked(PlanIds, Box<CheckedResult>),
     BadPlan(String),
     Stop(String),
     BadStop(String),
+    Reset(String),
+    /// The running plan (this path) must be abandoned: an obstacle moved into it.
+    Obstacle(Arc<Path>, String),
+}
+
+type CheckedResult = std::result::Result<(CheckedPlan, Arc<Path>, Vec<String>), Rejection>;
+
+/// What the receiving thread passes to the checking thread.
+enum ToCheck {
+    Plan(Box<grasp::Plan>),
+    Scene(Box<MocapScene>),
 }
 
 /// What the control thread passes to the publishing thread.
 enum Output {
     State(Box<RobotState>),
     Status(Box<ExecutorStatus>),
+}
+
+/// The robot as the control thread last left it, for the checking thread.
+#[derive(Clone, Default)]
+struct Snapshot {
+    q: Vec<f64>,
+    held: Vec<String>,
+    /// The running plan's path and the time on it.
+    run: Option<(Arc<Path>, f64)>,
+    /// The running plan's id.
+    plan_id: Option<i64>,
 }
 
 /// Runs the executor until it is killed or a thread fails.
@@ -84,20 +171,47 @@ pub fn serve(args: ServeArgs) -> Result<()> {
     }
     let state_period = period_of(args.state_rate)?;
     let status_period = period_of(args.status_rate)?;
+    let recheck_period = period_of(args.recheck_rate)?;
     if args.state_rate > args.rate {
         return Err(Error::InvalidInput(format!(
             "the state rate ({} Hz) cannot exceed the control rate ({} Hz)",
             args.state_rate, args.rate
         )));
     }
-    if !args.jitter_window.is_finite() || args.jitter_window <= 0.0 {
-        return Err(Error::InvalidInput(format!(
-            "the jitter window must be a positive number of seconds, got {}",
-            args.jitter_window
-        )));
+    for (name, v) in [
+        ("jitter window", args.jitter_window),
+        ("scene timeout", args.scene_timeout),
+        ("collision step", args.collision_step),
+        ("authentication window", args.auth_window),
+    ] {
+        if !v.is_finite() || v <= 0.0 {
+            return Err(Error::InvalidInput(format!(
+                "the {name} must be a positive number, got {v}"
+            )));
+        }
+    }
+    for (name, v) in [
+        ("attach reach", args.attach_reach),
+        ("collision tolerance", args.collision_tolerance),
+    ] {
+        if !v.is_finite() || v < 0.0 {
+            return Err(Error::InvalidInput(format!(
+                "the {name} must be a number of metres, got {v}"
+            )));
+        }
+    }
+    let security = args
+        .key
+        .security()
+        .map_err(|e| Error::InvalidInput(e.to_string()))?;
+    if security.is_insecure() {
+        tracing::warn!(
+            "running without a key (--insecure): any PLAN, EXECUTOR_RESET or MOCAP_SCENE from the network is obeyed"
+        );
     }
     let cfg = CheckConfig {
         start_tolerance: args.start_tolerance,
+        max_plan_duration: args.max_plan_duration,
         ..CheckConfig::default()
     };
     cfg.validate()?;
@@ -106,17 +220,31 @@ pub fn serve(args: ServeArgs) -> Result<()> {
 
     let model = robots::load_robot(&args.robot)?;
     let space = JointSpace::from_robot(&model)?;
-    let q0 = model.named_pose(&args.start_pose)?;
-    let robot = KinematicRobot::new(space.clone(), q0)?;
+    let state_path = match &args.state_file {
+        Some(p) => p.clone(),
+        None => state_file::default_path(space.robot()).ok_or_else(|| {
+            Error::InvalidInput("no state file: set --state-file, XDG_STATE_HOME or HOME".into())
+        })?,
+    };
+    let robot = start_robot(&model, &space, &args.start_pose, &state_path)?;
     let service = Service::new(robot, cfg);
 
     let lcm = lcm::Lcm::new(args.lcm_url.as_deref())?;
     let plans = lcm.subscribe::<grasp::Plan>(channels::PLAN)?;
     let stops = lcm.subscribe::<StopRequest>(channels::EXECUTOR_STOP)?;
+    let resets = lcm.subscribe::<ResetRequest>(channels::EXECUTOR_RESET)?;
+    let scenes = lcm.subscribe::<MocapScene>(channels::MOCAP_SCENE)?;
 
     let (in_tx, in_rx) = crossbeam_channel::bounded::<Input>(1024);
+    let (check_tx, check_rx) = crossbeam_channel::bounded::<ToCheck>(256);
     let (out_tx, out_rx) = crossbeam_channel::bounded::<Output>(1024);
+    let (save_tx, save_rx) = crossbeam_channel::bounded::<(SavedState, bool)>(4);
     let (done_tx, done_rx) = crossbeam_channel::unbounded::<(&'static str, Result<()>)>();
+    let snapshot = Arc::new(Mutex::new(Snapshot::default()));
+    let report = Arc::new(Mutex::new(AuthReport {
+        refused: Vec::new(),
+        insecure: security.is_insecure(),
+    }));
 
     let spawn = |name: &'static str, f: Box<dyn FnOnce() -> Result<()> + Send>| {
         let done = done_tx.clone();
@@ -132,33 +260,78 @@ pub fn serve(args: ServeArgs) -> Result<()> {
     };
 
     let tx_lcm = lcm.clone();
-    spawn("lcm-tx", Box::new(move || publish_loop(&tx_lcm, &out_rx)))?;
-    let rx_space = space.clone();
+    let signer = Signer::new(&security, "executor");
+    spawn(
+        "lcm-tx",
+        Box::new(move || publish_loop(&tx_lcm, signer, &out_rx)),
+    )?;
+    spawn("save", Box::new(move || save_loop(&state_path, &save_rx)))?;
+    let verifier = Verifier::new(&security, Duration::from_secs_f64(args.auth_window));
+    let rx_report = report.clone();
+    let rx_in = in_tx.clone();
     spawn(
         "lcm-rx",
-        Box::new(move || receive_loop(&lcm, &plans, &stops, &rx_space, &cfg, &in_tx)),
+        Box::new(move || {
+            let subs = Subscriptions {
+                plans,
+                stops,
+                resets,
+                scenes,
+            };
+            receive_loop(&lcm, &subs, verifier, &rx_report, &rx_in, &check_tx)
+        }),
     )?;
+    let checker = Checker {
+        robot: model,
+        space: space.clone(),
+        cfg,
+        scene_cfg: SceneCheckConfig {
+            max_step: args.collision_step,
+            reach: args.attach_reach,
+            tolerance: args.collision_tolerance,
+        },
+        scene_timeout: args.scene_timeout,
+        recheck_period,
+        recheck_samples: args.recheck_samples,
+        snapshot: snapshot.clone(),
+    };
+    spawn("check", Box::new(move || checker.run(&check_rx, &in_tx)))?;
+    let late_margin = period * args.late_margin.max(1);
+    let priority = args.realtime_priority;
     spawn(
         "control",
         Box::new(move || {
+            realtime(priority);
+            let io = ControlIo {
+                inputs: &in_rx,
+                outputs: &out_tx,
+                saves: &save_tx,
+                snapshot: &snapshot,
+                report: &report,
+            };
             control_loop(
                 control,
                 service,
                 state_period,
                 status_period,
-                &in_rx,
-                &out_tx,
+                late_margin,
+                &io,
             )
         }),
     )?;
     drop(done_tx);
 
     eprintln!(
-        "executor: serving {} at {} Hz (state {} Hz, status {} Hz)",
+        "executor: serving {} at {} Hz (state {} Hz, status {} Hz){}",
         space.robot(),
         args.rate,
         args.state_rate,
-        args.status_rate
+        args.status_rate,
+        if security.is_insecure() {
+            "; INSECURE: no key, every command is obeyed"
+        } else {
+            ""
+        }
     );
     match done_rx.recv() {
         Ok((name, Ok(()))) => Err(Error::Thread {
@@ -173,42 +346,347 @@ pub fn serve(args: ServeArgs) -> Result<()> {
     }
 }
 
-/// What is wrong with a message that did not decode: its size and the decoder's reason.
+/// Makes the calling thread a real-time one (SCHED_FIFO at `priority`), so that the control
+/// loop is not preempted by ordinary work on a loaded machine; says so when it cannot.
+fn realtime(priority: i32) {
+    if priority <= 0 {
+        return;
+    }
+    let param = libc::sched_param {
+        sched_priority: priority.min(99),
+    };
+    // SAFETY: pthread_self() is the calling thread, and `param` outlives the call.
+    let rc = unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
+    // The whole process in memory, now and later: a page fault (code run for the first time,
+    // a page swapped out) would stall the loop for milliseconds.
+    // SAFETY: mlockall takes flags only.
+    if unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } != 0 {
+        tracing::warn!(
+            "control thread: memory not locked ({}); page faults may stall the loop",
+            std::io::Error::last_os_error()
+        );
+    }
+    if rc == 0 {
+        tracing::info!("control thread: real-time priority {priority} (SCHED_FIFO)");
+    } else {
+        tracing::warn!(
+            "control thread: no real-time priority ({}); under load the loop may stall past the late margin",
+            std::io::Error::from_raw_os_error(rc)
+        );
+    }
+}
+
+/// The robot as the state file left it, else at `start_pose`, saying which on stderr.
+fn start_robot(
+    model: &robots::Robot,
+    space: &JointSpace,
+    start_pose: &str,
+    path: &std::path::Path,
+) -> Result<KinematicRobot> {
+    let home = || -> Result<KinematicRobot> {
+        KinematicRobot::new(space.clone(), model.named_pose(start_pose)?)
+    };
+    match SavedState::read(path, space) {
+        Ok(saved) => {
+            let q = saved.configuration(space)?;
+            eprintln!(
+                "executor: starting from the state file {} (saved at utime {})",
+                path.display(),
+                saved.utime
+            );
+            Ok(KinematicRobot::with_state(
+                space.clone(),
+                q,
+                saved.held_objects,
+                saved.hands_closed,
+            )?)
+        }
+        Err(e @ StateFileError::Missing(_)) => {
+            eprintln!("executor: {e}; starting at the {start_pose} pose");
+            home()
+        }
+        Err(e) => {
+            eprintln!("executor: {e}; starting at the {start_pose} pose");
+            home()
+        }
+    }
+}
+
+/// What a message that did not decode is: its size and the decoder's reason.
 fn describe(f: &lcm::DecodeFailure) -> String {
     format!("{} bytes, {}", f.raw.data.len(), f.error)
 }
 
+struct Subscriptions {
+    plans: lcm::Subscription<grasp::Plan>,
+    stops: lcm::Subscription<StopRequest>,
+    resets: lcm::Subscription<ResetRequest>,
+    scenes: lcm::Subscription<MocapScene>,
+}
+
 fn receive_loop(
     lcm: &lcm::Lcm,
-    plans: &lcm::Subscription<grasp::Plan>,
-    stops: &lcm::Subscription<StopRequest>,
-    space: &JointSpace,
-    cfg: &CheckConfig,
+    subs: &Subscriptions,
+    mut verifier: Verifier,
+    report: &Mutex<AuthReport>,
     to_control: &Sender<Input>,
+    to_check: &Sender<ToCheck>,
 ) -> Result<()> {
-    let send = |input: Input| {
-        to_control.send(input).map_err(|_| Error::Thread {
-            name: "lcm-rx",
-            what: "the control thread is gone".into(),
-        })
+    let gone = |what: &str| Error::Thread {
+        name: "lcm-rx",
+        what: format!("the {what} thread is gone"),
     };
+    let send = |input: Input| to_control.send(input).map_err(|_| gone("control"));
+    let mut refused_total = 0;
     loop {
         lcm.handle_timeout(Duration::from_millis(100))?;
-        for item in stops.receiver().try_iter() {
+        // Stops first: they are obeyed whoever sent them.
+        for item in subs.stops.receiver().try_iter() {
             send(match item {
                 Ok(r) => Input::Stop(r.msg.reason),
                 Err(f) => Input::BadStop(describe(&f)),
             })?;
         }
-        for item in plans.receiver().try_iter() {
-            send(match item {
-                Ok(r) => {
-                    let (ids, prepared) = crate::messages::prepare(&r.msg, space, cfg);
-                    Input::Plan(ids, Box::new(prepared))
-                }
-                Err(f) => Input::BadPlan(describe(&f)),
-            })?;
+        let now = lcm::utime_now();
+        for item in subs.resets.receiver().try_iter() {
+            match item {
+                Ok(r) => match verifier.check(channels::EXECUTOR_RESET, &r.msg, now) {
+                    Ok(()) => send(Input::Reset(r.msg.reason))?,
+                    Err(refusal) => refused(&refusal.describe(channels::EXECUTOR_RESET)),
+                },
+                Err(f) => tracing::warn!("bad EXECUTOR_RESET message ignored: {}", describe(&f)),
+            }
         }
+        for item in subs.scenes.receiver().try_iter() {
+            match item {
+                Ok(r) => match verifier.check(channels::MOCAP_SCENE, &r.msg, now) {
+                    Ok(()) => {
+                        // Only the latest scene matters: when the checker is behind, drop.
+                        let _ = to_check.try_send(ToCheck::Scene(Box::new(r.msg)));
+                    }
+                    Err(refusal) => refused(&refusal.describe(channels::MOCAP_SCENE)),
+                },
+                Err(f) => tracing::warn!("bad MOCAP_SCENE message ignored: {}", describe(&f)),
+            }
+        }
+        for item in subs.plans.receiver().try_iter() {
+            match item {
+                Ok(r) => match verifier.check(channels::PLAN, &r.msg, now) {
+                    Ok(()) => to_check
+                        .send(ToCheck::Plan(Box::new(r.msg)))
+                        .map_err(|_| gone("check"))?,
+                    Err(refusal) => refused(&refusal.describe(channels::PLAN)),
+                },
+                Err(f) => send(Input::BadPlan(describe(&f)))?,
+            }
+        }
+        let counts = verifier.counts();
+        if counts.total() != refused_total {
+            refused_total = counts.total();
+            if let Ok(mut r) = report.lock() {
+                r.refused = counts.list();
+            }
+        }
+    }
+}
+
+/// Logs a refused message, at most on powers of two of the count, so that a flood does not
+/// flood the log.
+fn refused(what: &str) {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNT: AtomicU64 = AtomicU64::new(0);
+    let n = COUNT.fetch_add(1, Ordering::Relaxed) + 1;
+    if n.is_power_of_two() {
+        tracing::warn!("refused ({n} so far): {what}");
+    }
+}
+
+/// Logs what the running re-checks of the plan that just ended cost (µs per re-check), and
+/// forgets them.
+fn report_rechecks(costs: &mut Vec<f64>) {
+    if costs.is_empty() {
+        return;
+    }
+    costs.sort_by(f64::total_cmp);
+    tracing::info!(
+        "running re-check: {} re-checks, median {:.0} µs, max {:.0} µs",
+        costs.len(),
+        costs[costs.len() / 2],
+        costs[costs.len() - 1]
+    );
+    costs.clear();
+}
+
+/// The checking thread's state: the robot model, the settings, the latest scene.
+struct Checker {
+    robot: robots::Robot,
+    space: JointSpace,
+    cfg: CheckConfig,
+    scene_cfg: SceneCheckConfig,
+    scene_timeout: f64,
+    recheck_period: Duration,
+    recheck_samples: usize,
+    snapshot: Arc<Mutex<Snapshot>>,
+}
+
+impl Checker {
+    fn run(self, inputs: &Receiver<ToCheck>, to_control: &Sender<Input>) -> Result<()> {
+        let mut builder = SceneBuilder::new();
+        let mut latest: Option<(Scene, Instant)> = None;
+        let mut passed: Option<(Arc<Path>, CheckedPlan)> = None;
+        let mut next_recheck = Instant::now() + self.recheck_period;
+        let mut rechecked_utime = i64::MIN;
+        let mut bad_scenes: u64 = 0;
+        let mut recheck_costs: Vec<f64> = Vec::new();
+        loop {
+            let wait = next_recheck.saturating_duration_since(Instant::now());
+            match inputs.recv_timeout(wait) {
+                Ok(ToCheck::Scene(m)) => {
+                    match crate::messages::scene_bodies(&m)
+                        .and_then(|bodies| builder.build(m.utime, &bodies))
+                    {
+                        Ok(scene) => latest = Some((scene, Instant::now())),
+                        Err(e) => {
+                            bad_scenes += 1;
+                            if bad_scenes.is_power_of_two() {
+                                tracing::warn!("scene frame ignored ({bad_scenes} so far): {e}");
+                            }
+                        }
+                    }
+                }
+                Ok(ToCheck::Plan(m)) => {
+                    let started = Instant::now();
+                    let (ids, prepared) = crate::messages::prepare(&m, &self.space, &self.cfg);
+                    let result = prepared.and_then(|plan| self.check(plan, latest.as_ref()));
+                    tracing::info!(
+                        plan_id = ids.plan_id,
+                        "plan checked in {:.2} ms: {}",
+                        started.elapsed().as_secs_f64() * 1e3,
+                        match &result {
+                            Ok(_) => "passed".to_string(),
+                            Err(r) => r.to_string(),
+                        }
+                    );
+                    if let Ok((plan, path, _)) = &result {
+                        passed = Some((path.clone(), plan.clone()));
+                    }
+                    to_control
+                        .send(Input::Checked(ids, Box::new(result)))
+                        .map_err(|_| Error::Thread {
+                            name: "check",
+                            what: "the control thread is gone".into(),
+                        })?;
+                }
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => {
+                    return Err(Error::Thread {
+                        name: "check",
+                        what: "the receiving thread is gone".into(),
+                    })
+                }
+            }
+            if Instant::now() >= next_recheck {
+                next_recheck = Instant::now() + self.recheck_period;
+                let Some((scene, _)) = &latest else { continue };
+                if scene.utime == rechecked_utime {
+                    continue;
+                }
+                rechecked_utime = scene.utime;
+                let snap = match self.snapshot.lock() {
+                    Ok(s) => s.clone(),
+                    Err(_) => continue,
+                };
+                let (Some((path, t)), Some((passed_path, plan))) = (&snap.run, &passed) else {
+                    report_rechecks(&mut recheck_costs);
+                    continue;
+                };
+                if !Arc::ptr_eq(path, passed_path) {
+                    continue;
+                }
+                let started = Instant::now();
+                let result = scene_check::check_plan(
+                    &self.robot,
+                    self.space.hands(),
+                    plan,
+                    path,
+                    scene,
+                    *t,
+                    &snap.held,
+                    &self.scene_cfg,
+                    Some(self.recheck_samples),
+                );
+                recheck_costs.push(started.elapsed().as_secs_f64() * 1e6);
+                if let Err(p) = result {
+                    let _ = to_control.send(Input::Obstacle(
+                        path.clone(),
+                        format!("obstacle in the path: {p}"),
+                    ));
+                }
+            }
+        }
+    }
+
+    /// The checks of a plan against the robot's state and the latest scene: its path from
+    /// where the robot is (envelope), then collisions and attaches along it.
+    fn check(&self, plan: CheckedPlan, latest: Option<&(Scene, Instant)>) -> CheckedResult {
+        let snap = self.snapshot.lock().map(|s| s.clone()).unwrap_or_default();
+        if snap.q.len() != self.space.dof() {
+            return Err(Rejection::StateChanged);
+        }
+        if let Some(plan_id) = snap.plan_id {
+            return Err(Rejection::Busy { plan_id });
+        }
+        plan_check::check_start(&plan, &self.space, &snap.q, &snap.held, &self.cfg)?;
+        let path = Path::build(&plan, &snap.q, &self.space, &self.cfg.envelope())
+            .map_err(Rejection::Envelope)?;
+        let Some((scene, received)) = latest else {
+            return Err(Rejection::NoFreshScene {
+                age: None,
+                limit: self.scene_timeout,
+            });
+        };
+        let stamp_age = (lcm::utime_now() - scene.utime) as f64 * 1e-6;
+        let age = received.elapsed().as_secs_f64().max(stamp_age.abs());
+        if age > self.scene_timeout {
+            return Err(Rejection::NoFreshScene {
+                age: Some(age),
+                limit: self.scene_timeout,
+            });
+        }
+        scene_check::check_plan(
+            &self.robot,
+            self.space.hands(),
+            &plan,
+            &path,
+            scene,
+            0.0,
+            &snap.held,
+            &self.scene_cfg,
+            None,
+        )
+        .map_err(|p| Rejection::Envelope(EnvelopeError::At(p)))?;
+        Ok((plan, Arc::new(path), snap.held))
+    }
+}
+
+struct ControlIo<'a> {
+    inputs: &'a Receiver<Input>,
+    outputs: &'a Sender<Output>,
+    saves: &'a Sender<(SavedState, bool)>,
+    snapshot: &'a Mutex<Snapshot>,
+    report: &'a Mutex<AuthReport>,
+}
+
+fn saved_state(robot: &KinematicRobot) -> SavedState {
+    let space = robot.space();
+    SavedState {
+        robot: space.robot().to_string(),
+        utime: lcm::utime_now(),
+        joint_names: space.names().to_vec(),
+        positions: robot.positions().to_vec(),
+        hand_names: space.hands().to_vec(),
+        held_objects: robot.held_objects().to_vec(),
+        hands_closed: robot.hands_closed().to_vec(),
     }
 }
 
@@ -217,16 +695,17 @@ fn control_loop(
     mut service: Service,
     state_period: Duration,
     status_period: Duration,
-    inputs: &Receiver<Input>,
-    outputs: &Sender<Output>,
+    late_margin: Duration,
+    io: &ControlIo<'_>,
 ) -> Result<()> {
     let period = control.period();
     let period_us = period.as_secs_f64() * 1e6;
     let mut next_state: Option<Instant> = None;
     let mut last_status: Option<Instant> = None;
     let mut next_report = Instant::now() + Duration::from_secs(10);
+    let mut next_save = Instant::now();
     let mut dropped: u64 = 0;
-    let send = |out: Output, dropped: &mut u64| match outputs.try_send(out) {
+    let send = |out: Output, dropped: &mut u64| match io.outputs.try_send(out) {
         Ok(()) => Ok(()),
         Err(TrySendError::Full(_)) => {
             *dropped += 1;
@@ -246,15 +725,27 @@ fn control_loop(
         // time they are built at (which lags by the work of the tick), so that |Δq| / Δutime
         // between two ROBOT_STATEs is the robot's real speed.
         let tick_utime = lcm::utime_now();
-        service.tick(tick.since_last.unwrap_or(period).as_secs_f64());
+        let mode_before = service.robot().mode();
+        // What arrived is applied before the robot moves: a stop sent during a stall halts
+        // it where it is.
         for _ in 0..MAX_INPUTS_PER_TICK {
-            match inputs.try_recv() {
-                Ok(Input::Plan(ids, prepared)) => {
-                    let _ = service.handle_prepared(ids, *prepared);
+            match io.inputs.try_recv() {
+                Ok(Input::Checked(ids, checked)) => {
+                    let _ = service.handle_checked(ids, *checked);
                 }
                 Ok(Input::BadPlan(what)) => service.handle_bad_plan_message(&what),
                 Ok(Input::Stop(reason)) => service.handle_stop(&reason),
                 Ok(Input::BadStop(what)) => service.handle_bad_stop_message(&what),
+                Ok(Input::Reset(reason)) => service.handle_reset(&reason),
+                Ok(Input::Obstacle(path, reason)) => {
+                    let running = service
+                        .robot()
+                        .progress()
+                        .is_some_and(|(p, _)| Arc::ptr_eq(p, &path));
+                    if running {
+                        service.handle_fault(&reason);
+                    }
+                }
                 Err(TryRecvError::Empty) => break,
                 Err(TryRecvError::Disconnected) => {
                     return Err(Error::Thread {
@@ -264,23 +755,59 @@ fn control_loop(
                 }
             }
         }
+        // A tick advances the robot by one period at most: after a stall the robot does not
+        // catch up (a jump), it holds in FAULT.
+        let since = tick.since_last.unwrap_or(period);
+        if since > period + late_margin && service.robot().is_executing() {
+            service.handle_fault(&format!(
+                "control loop stalled: {:.1} ms since the last tick (limit {:.1} ms, {} periods); holding",
+                since.as_secs_f64() * 1e3,
+                (period + late_margin).as_secs_f64() * 1e3,
+                (late_margin.as_secs_f64() / period.as_secs_f64()).round()
+            ));
+        }
+        service.tick(since.min(period).as_secs_f64());
+        if let Ok(mut snap) = io.snapshot.lock() {
+            let robot = service.robot();
+            snap.q.clear();
+            snap.q.extend_from_slice(robot.positions());
+            snap.held.clone_from(&robot.held_objects().to_vec());
+            snap.run = robot.progress().map(|(p, t)| (p.clone(), t));
+            snap.plan_id = robot.plan().map(CheckedPlan::plan_id);
+        }
         let now = tick.at;
+        let mode = service.robot().mode();
+        let halted_now = mode != mode_before && matches!(mode, Mode::Stopped | Mode::Fault);
+        let mode_changed = mode != mode_before;
+        if mode_changed
+            || (now >= next_save && mode == Mode::Executing)
+            || now >= next_save + Duration::from_secs(5)
+        {
+            // Saved while the robot moves, when a plan starts or ends, on every stop or fault,
+            // and now and then: at rest durably, while moving against a killed process only.
+            let durable = mode != Mode::Executing;
+            let _ = io.saves.try_send((saved_state(service.robot()), durable));
+            next_save = now + SAVE_PERIOD;
+        }
         let updates = service.take_updates();
         let status_due = last_status.is_none_or(|t| now >= t + status_period);
         if !updates.is_empty() || status_due {
             let p99 = control.stats().p99_us();
+            let auth = io.report.lock().map(|r| r.clone()).unwrap_or_default();
             let utime = tick_utime;
             if updates.is_empty() {
-                let m = crate::messages::status(service.status(), period_us, p99, utime);
+                let m = crate::messages::status(service.status(), period_us, p99, utime, &auth);
                 send(Output::Status(Box::new(m)), &mut dropped)?;
             }
             for u in &updates {
-                let m = crate::messages::status(u, period_us, p99, utime);
+                let m = crate::messages::status(u, period_us, p99, utime, &auth);
                 send(Output::Status(Box::new(m)), &mut dropped)?;
             }
             last_status = Some(now);
         }
-        if next_state.is_none_or(|t| now >= t) {
+        // A halt is published at once, not at the next state period: the first state at rest
+        // comes within a control period of the stop.
+        if next_state.is_none_or(|t| now >= t) || halted_now {
             let m = crate::messages::robot_state(service.robot(), tick_utime);
             send(Output::State(Box::new(m)), &mut dropped)?;
             // Keep the schedule; after a stall, skip the publications it missed.
@@ -305,11 +832,27 @@ fn control_loop(
     }
 }
 
-fn publish_loop(lcm: &lcm::Lcm, outputs: &Receiver<Output>) -> Result<()> {
+fn save_loop(path: &std::path::Path, states: &Receiver<(SavedState, bool)>) -> Result<()> {
+    let mut failures: u64 = 0;
+    for (s, durable) in states {
+        if let Err(e) = s.write(path, durable) {
+            failures += 1;
+            if failures.is_power_of_two() {
+                tracing::error!("saving the state failed ({failures} times): {e}");
+            }
+        }
+    }
+    Ok(())
+}
+
+fn publish_loop(lcm: &lcm::Lcm, mut signer: Signer, outputs: &Receiver<Output>) -> Result<()> {
     let mut failures: u64 = 0;
     for out in outputs {
-        let result = match &out {
-            Output::State(m) => lcm.publish(channels::ROBOT_STATE, m.as_ref()),
+        let result = match out {
+            Output::State(mut m) => {
+                signer.sign(channels::ROBOT_STATE, m.as_mut());
+                lcm.publish(channels::ROBOT_STATE, m.as_ref())
+            }
             Output::Status(m) => lcm.publish(channels::EXECUTOR_STATUS, m.as_ref()),
         };
         if let Err(e) = result {

@@ -16,13 +16,22 @@
 //!   step, reason "stop requested: …". An undecodable message on the stop channel counts as a bad
 //!   message and **also halts** the robot (fail-safe: whoever wrote on the stop channel meant
 //!   to stop it); its reason says so;
-//! - after `Done`, `Rejected` or `Stopped` the next plan is checked against where the robot is.
+//! - the stop **latches**: every plan is refused ("stopped (…): send a signed EXECUTOR_RESET to
+//!   resume"), each refusal reported once before the status returns to `Stopped`, until a reset
+//!   ([`Service::handle_reset`], signed: the process checks that): `Idle`, reason "reset: …";
+//! - a fault ([`Service::handle_fault`]: the loop stalled, an obstacle entered the path): the
+//!   robot holds where it is; `Fault` with the reason; the next plan may run;
+//! - after `Done`, `Rejected`, `Fault` or a reset the next plan is checked against where the
+//!   robot is.
 //!
 //! Every change of status is queued; [`Service::take_updates`] hands them over in order, for the
 //! process to publish.
 
 use crate::joint_space::JointSpace;
 use crate::kinematic_robot::{Event, KinematicRobot};
+use std::sync::Arc;
+
+use crate::envelope::Path;
 use crate::plan_check::{self, CheckConfig, CheckedPlan, PlanIds, Rejection};
 use plan::Plan;
 
@@ -39,8 +48,8 @@ pub enum State {
     Rejected,
     /// Halted by a stop request.
     Stopped,
-    /// Something went wrong (not entered by this implementation, kept for the message's
-    /// `STATE_FAULT`).
+    /// The running plan was abandoned (the control loop stalled, an obstacle moved into the
+    /// path); the robot holds, and the next plan may run.
     Fault,
 }
 
@@ -76,6 +85,8 @@ pub struct Service {
     cfg: CheckConfig,
     status: Status,
     updates: Vec<Status>,
+    /// The stop that latched, until a reset.
+    latched: Option<String>,
 }
 
 impl Service {
@@ -99,7 +110,13 @@ impl Service {
             cfg,
             updates: vec![status.clone()],
             status,
+            latched: None,
         }
+    }
+
+    /// The latched stop's reason, if the executor is stopped until a reset.
+    pub fn latched_stop(&self) -> Option<&str> {
+        self.latched.as_deref()
     }
 
     /// The robot.
@@ -140,13 +157,44 @@ impl Service {
         ids: PlanIds,
         prepared: Result<CheckedPlan, Rejection>,
     ) -> Result<(), Rejection> {
-        let result = match (self.robot.plan(), prepared) {
-            (Some(running), _) => Err(Rejection::Busy {
-                plan_id: running.plan_id(),
-            }),
-            (None, Err(r)) => Err(r),
-            (None, Ok(plan)) => self.robot.start(plan, &self.cfg),
+        let result = match self.refusal_now() {
+            Some(r) => Err(r),
+            None => prepared.and_then(|plan| self.robot.start(plan, &self.cfg)),
         };
+        self.report(ids, result)
+    }
+
+    /// Like [`Service::handle_prepared`] for a plan whose path was built and checked against
+    /// the scene elsewhere ([`crate::envelope::Path::build`], [`crate::scene_check`]), from
+    /// the robot's configuration at the path's start holding `held`: it starts only if the
+    /// robot is still exactly there ([`KinematicRobot::start_checked`]).
+    pub fn handle_checked(
+        &mut self,
+        ids: PlanIds,
+        checked: Result<(CheckedPlan, Arc<Path>, Vec<String>), Rejection>,
+    ) -> Result<(), Rejection> {
+        let result = match self.refusal_now() {
+            Some(r) => Err(r),
+            None => checked.and_then(|(plan, path, held)| {
+                self.robot.start_checked(plan, path, &held, &self.cfg)
+            }),
+        };
+        self.report(ids, result)
+    }
+
+    /// Why any plan would be refused now: busy, or stopped until a reset.
+    fn refusal_now(&self) -> Option<Rejection> {
+        if let Some(running) = self.robot.plan() {
+            return Some(Rejection::Busy {
+                plan_id: running.plan_id(),
+            });
+        }
+        self.latched.as_ref().map(|reason| Rejection::Stopped {
+            reason: reason.clone(),
+        })
+    }
+
+    fn report(&mut self, ids: PlanIds, result: Result<(), Rejection>) -> Result<(), Rejection> {
         match &result {
             Ok(()) => {
                 self.status.plans_accepted += 1;
@@ -255,9 +303,10 @@ impl Service {
         self.updates.push(self.status.clone());
     }
 
-    /// Reports a refusal: sticky when nothing runs, once when a plan runs.
+    /// Reports a refusal: sticky when nothing runs, once when a plan runs or a stop latched
+    /// (whose status is then reported again, so that the status shows the stop).
     fn refuse(&mut self, ids: PlanIds, reason: String) {
-        if self.robot.is_executing() {
+        if self.robot.is_executing() || self.latched.is_some() {
             let mut once = self.status.clone();
             once.state = State::Rejected;
             once.plan_id = ids.plan_id;
@@ -288,7 +337,46 @@ impl Service {
                 self.status.step_index
             }
         };
+        self.latched = Some(reason.clone());
         self.set(State::Stopped, ids, step, reason);
+    }
+
+    /// A signed reset: clears a latched stop or a fault; the executor is idle again, holding
+    /// where the robot is. A reset while a plan runs changes nothing.
+    pub fn handle_reset(&mut self, reason: &str) {
+        if self.robot.is_executing() {
+            tracing::info!("reset ignored: a plan runs");
+            return;
+        }
+        let was = self.latched.take();
+        tracing::info!(
+            "reset ({reason}); was: {}",
+            was.as_deref().unwrap_or("not stopped")
+        );
+        self.robot.clear_halt();
+        let ids = PlanIds {
+            plan_id: self.status.plan_id,
+            task_id: self.status.task_id,
+            num_steps: self.status.num_steps,
+        };
+        let step = self.status.step_index;
+        self.set(State::Idle, ids, step, format!("reset: {reason}"));
+    }
+
+    /// A fault (the control loop stalled, an obstacle moved into the path): the robot holds
+    /// where it is, the status is `Fault` with the reason, and the next plan may run. Nothing
+    /// happens when no plan runs.
+    pub fn handle_fault(&mut self, reason: &str) {
+        let Some((plan_id, step)) = self.robot.fault() else {
+            return;
+        };
+        tracing::error!(plan_id, step, "fault: {reason}");
+        let ids = PlanIds {
+            plan_id: self.status.plan_id,
+            task_id: self.status.task_id,
+            num_steps: self.status.num_steps,
+        };
+        self.set(State::Fault, ids, step, reason.to_string());
     }
 }
 
@@ -394,6 +482,72 @@ mod tests {
         s.tick(1.0);
         assert_eq!(s.robot().positions(), q.as_slice());
         assert_eq!(s.status().plans_completed, 0);
+    }
+
+    #[test]
+    fn a_stop_latches_until_a_reset() {
+        let mut s = service();
+        s.handle_stop("operator");
+        s.take_updates();
+        let r = s.handle_plan(&pick_plan(2)).unwrap_err();
+        assert_eq!(
+            r.to_string(),
+            "stopped (stop requested: operator): send a signed EXECUTOR_RESET to resume"
+        );
+        // The refusal is reported once; the status shows the stop again.
+        assert_eq!(
+            states(&s.take_updates()),
+            vec![State::Rejected, State::Stopped]
+        );
+        s.handle_bad_plan_message("garbage");
+        assert_eq!(
+            states(&s.take_updates()),
+            vec![State::Rejected, State::Stopped]
+        );
+        assert_eq!(s.status().reason, "stop requested: operator");
+        assert_eq!(s.latched_stop(), Some("stop requested: operator"));
+        s.handle_reset("operator checked the cell");
+        let u = s.take_updates();
+        assert_eq!(states(&u), vec![State::Idle]);
+        assert_eq!(u[0].reason, "reset: operator checked the cell");
+        assert_eq!(s.latched_stop(), None);
+        s.handle_plan(&pick_plan(3)).unwrap();
+        assert_eq!(s.status().state, State::Executing);
+        // A reset while a plan runs changes nothing.
+        s.handle_reset("now");
+        assert!(s.take_updates().iter().all(|u| u.state != State::Idle));
+        assert!(s.robot().is_executing());
+    }
+
+    #[test]
+    fn a_fault_holds_and_the_next_plan_may_run() {
+        let mut s = service();
+        s.handle_plan(&pick_plan(1)).unwrap();
+        s.tick(0.5);
+        let q = s.robot().positions().to_vec();
+        s.take_updates();
+        s.handle_fault("control loop stalled: 30 ms");
+        let u = s.take_updates();
+        assert_eq!(states(&u), vec![State::Fault]);
+        assert_eq!(u[0].reason, "control loop stalled: 30 ms");
+        s.tick(1.0);
+        assert_eq!(s.robot().positions(), q.as_slice());
+        assert_eq!(s.robot().mode(), crate::Mode::Fault);
+        // Not latched: a plan from where the robot is runs.
+        let back = plan(
+            2,
+            vec![motion(
+                "back",
+                traj(&["a"], &[0.0, 1.0], &[&[q[0]], &[0.0]]),
+            )],
+        );
+        s.handle_plan(&back).unwrap();
+        assert_eq!(s.status().state, State::Executing);
+        // No plan runs: nothing to fault.
+        s.tick(5.0);
+        s.take_updates();
+        s.handle_fault("late");
+        assert!(s.take_updates().is_empty());
     }
 
     #[test]

@@ -21,6 +21,96 @@ use crate::sys;
 /// our callbacks only copy the bytes onto a channel, so a deeper queue only absorbs bursts).
 const QUEUE_CAPACITY: i32 = 1000;
 
+/// The kernel receive buffer, in bytes, that [`Lcm::new`] asks for on a `udpm://` URL that
+/// does not set `recv_buf_size` itself: 4 MiB, which Linux doubles for its bookkeeping (the
+/// socket then holds 8 MiB: a dozen plans or scenes of several hundred KB arriving at once; a
+/// multi-fragment message is lost whole when one of its datagrams does not fit). The kernel
+/// caps the request at `net.core.rmem_max`: 208 KiB on a stock Linux, which is why the
+/// request is no larger than needed, so that a host set up as docs/stack.md says
+/// (`rmem_max` at least 4 MiB) grants it in full and nothing warns.
+const DEFAULT_RECV_BUF_SIZE: u64 = 4 * 1024 * 1024;
+
+/// LCM's own default URL (what `lcm_create(NULL)` opens when `LCM_DEFAULT_URL` is not set).
+const LCM_DEFAULT_UDPM_URL: &str = "udpm://239.255.76.67:7667?ttl=0";
+
+/// Where the kernel's cap on a socket's receive buffer is published.
+const RMEM_MAX_PATH: &str = "/proc/sys/net/core/rmem_max";
+
+/// The URL given to `lcm_create` for `url` (`None`: LCM's default), and the receive buffer it
+/// asks for: a `udpm://` URL without a `recv_buf_size` option gets
+/// `recv_buf_size=`[`DEFAULT_RECV_BUF_SIZE`]; one that sets it keeps its own value; other
+/// providers (`file://`, `memq://`, …) are passed as they are, asking for nothing.
+fn url_with_recv_buf(url: Option<&str>) -> (String, Option<u64>) {
+    let url = url.unwrap_or(LCM_DEFAULT_UDPM_URL);
+    if !url.starts_with("udpm://") {
+        return (url.to_string(), None);
+    }
+    let query = url.split_once('?').map_or("", |(_, q)| q);
+    let explicit = query
+        .split('&')
+        .filter_map(|kv| kv.split_once('='))
+        .find(|(k, _)| *k == "recv_buf_size")
+        .map(|(_, v)| v.trim().parse::<u64>().ok());
+    match explicit {
+        Some(size) => (url.to_string(), size),
+        None => {
+            let sep = if url.contains('?') {
+                if url.ends_with('?') || url.ends_with('&') {
+                    ""
+                } else {
+                    "&"
+                }
+            } else {
+                "?"
+            };
+            (
+                format!("{url}{sep}recv_buf_size={DEFAULT_RECV_BUF_SIZE}"),
+                Some(DEFAULT_RECV_BUF_SIZE),
+            )
+        }
+    }
+}
+
+/// The warning for a receive buffer of `requested` bytes when the kernel caps it at
+/// `rmem_max`: `None` when it fits.
+fn recv_buf_warning(requested: u64, rmem_max: u64) -> Option<String> {
+    (rmem_max < requested).then(|| {
+        format!(
+            "LCM receive buffer: {requested} bytes asked for (recv_buf_size), but the kernel \
+             caps it at net.core.rmem_max = {rmem_max} bytes, the size in effect; a burst of \
+             large messages (plans, scenes) may be lost: raise the cap with \
+             `sysctl -w net.core.rmem_max={requested}` (docs/stack.md)"
+        )
+    })
+}
+
+/// Says once per process, at the first subscription (when liblcm opens the receive socket),
+/// when `net.core.rmem_max` is below the receive buffer asked for. (liblcm itself warns only
+/// when the size the kernel reports, twice the capped request, is below the request, that is
+/// when `rmem_max` is below half of it, and does not name the cap.)
+fn warn_if_recv_buf_capped(requested: u64) {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let rmem_max = std::fs::read_to_string(RMEM_MAX_PATH)
+            .ok()
+            .and_then(|s| s.trim().parse::<u64>().ok());
+        match rmem_max {
+            Some(max) => {
+                if let Some(w) = recv_buf_warning(requested, max) {
+                    tracing::warn!("{w}");
+                } else {
+                    tracing::debug!(
+                        "LCM receive buffer: {requested} bytes (net.core.rmem_max = {max})"
+                    );
+                }
+            }
+            None => tracing::debug!(
+                "LCM receive buffer: {requested} bytes asked for; {RMEM_MAX_PATH} unreadable"
+            ),
+        }
+    });
+}
+
 /// The URL to use when none is given: `LCM_DEFAULT_URL` when set and not empty, else `None`
 /// (LCM's own default, `udpm://239.255.76.67:7667?ttl=0`).
 pub fn default_url() -> Option<String> {
@@ -60,6 +150,8 @@ struct SubState {
 struct Inner {
     lcm: *mut sys::lcm_t,
     url: String,
+    // The kernel receive buffer asked for (udpm only), checked at the first subscription.
+    recv_buf_size: Option<u64>,
     // Callback states live until lcm_destroy, so that no callback can see a freed one; boxed
     // so that their addresses, given to C, stay put when the vector grows.
     #[allow(clippy::vec_box)]
@@ -129,13 +221,22 @@ fn cstring(what: &'static str, text: &str) -> Result<CString> {
 }
 
 impl Lcm {
-    /// Opens LCM with `url`; `None` means `LCM_DEFAULT_URL`, then LCM's default.
+    /// Opens LCM with `url`; `None` means `LCM_DEFAULT_URL`, then LCM's default
+    /// (`udpm://239.255.76.67:7667?ttl=0`).
+    ///
+    /// A `udpm://` URL (LCM's default included) that does not set `recv_buf_size` gets
+    /// `recv_buf_size=4194304`: a 4 MiB kernel receive buffer (8 MiB as the kernel counts it),
+    /// so that plans and scenes of several hundred KB are not dropped by the kernel when they
+    /// arrive together. The kernel caps the request at `net.core.rmem_max`; when that is lower
+    /// than the size asked for, the first subscription logs a warning naming the size in
+    /// effect and the `sysctl` that raises it (docs/stack.md). [`Lcm::url`] still returns the
+    /// URL as given.
     pub fn new(url: Option<&str>) -> Result<Lcm> {
         let url = url.map(str::to_string).or_else(default_url);
-        let c_url = url.as_deref().map(|u| cstring("LCM URL", u)).transpose()?;
-        // SAFETY: a NUL-terminated string or NULL, as lcm_create expects.
-        let lcm =
-            unsafe { sys::lcm_create(c_url.as_ref().map_or(std::ptr::null(), |c| c.as_ptr())) };
+        let (c_url, recv_buf_size) = url_with_recv_buf(url.as_deref());
+        let c_url = cstring("LCM URL", &c_url)?;
+        // SAFETY: a NUL-terminated string, as lcm_create expects.
+        let lcm = unsafe { sys::lcm_create(c_url.as_ptr()) };
         if lcm.is_null() {
             return Err(Error::Create {
                 url: url.unwrap_or_default(),
@@ -145,6 +246,7 @@ impl Lcm {
             inner: Arc::new(Inner {
                 lcm,
                 url: url.unwrap_or_default(),
+                recv_buf_size,
                 subs: Mutex::new(Vec::new()),
             }),
         })
@@ -187,6 +289,9 @@ impl Lcm {
         let c = cstring("channel pattern", pattern)?;
         let state = Box::new(SubState { deliver });
         let user = &*state as *const SubState as *mut c_void;
+        if let Some(size) = self.inner.recv_buf_size {
+            warn_if_recv_buf_capped(size);
+        }
         let mut subs = self.inner.subs.lock().unwrap_or_else(|p| p.into_inner());
         // SAFETY: the handler and user pointer stay valid until lcm_destroy (state is kept
         // in `subs`, which Inner owns).
@@ -379,5 +484,56 @@ impl HandlerThread {
 impl Drop for HandlerThread {
     fn drop(&mut self) {
         let _ = self.shutdown();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn udpm_urls_get_the_default_receive_buffer_unless_they_set_one() {
+        let def = Some(DEFAULT_RECV_BUF_SIZE);
+        assert_eq!(
+            url_with_recv_buf(None),
+            (
+                "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304".to_string(),
+                def
+            )
+        );
+        assert_eq!(
+            url_with_recv_buf(Some("udpm://239.255.76.67:7667")),
+            (
+                "udpm://239.255.76.67:7667?recv_buf_size=4194304".to_string(),
+                def
+            )
+        );
+        assert_eq!(
+            url_with_recv_buf(Some("udpm://239.255.76.67:7667?ttl=1")).0,
+            "udpm://239.255.76.67:7667?ttl=1&recv_buf_size=4194304"
+        );
+        assert_eq!(
+            url_with_recv_buf(Some("udpm://239.255.76.67:7667?recv_buf_size=65536&ttl=0")),
+            (
+                "udpm://239.255.76.67:7667?recv_buf_size=65536&ttl=0".to_string(),
+                Some(65536)
+            )
+        );
+        assert_eq!(
+            url_with_recv_buf(Some("file:///tmp/x.lcmlog?mode=w")),
+            ("file:///tmp/x.lcmlog?mode=w".to_string(), None)
+        );
+        assert_eq!(
+            url_with_recv_buf(Some("memq://")),
+            ("memq://".to_string(), None)
+        );
+    }
+
+    #[test]
+    fn the_warning_names_the_cap_and_the_sysctl() {
+        assert_eq!(recv_buf_warning(8 << 20, 8 << 20), None);
+        let w = recv_buf_warning(8 << 20, 212_992).unwrap();
+        assert!(w.contains("net.core.rmem_max = 212992"), "{w}");
+        assert!(w.contains("sysctl -w net.core.rmem_max=8388608"), "{w}");
     }
 }

@@ -24,6 +24,9 @@ pub enum Error {
     /// An error at a line of an input file.
     #[error("{0}: {1}")]
     Line(String, Box<Error>),
+    /// From the key handling.
+    #[error(transparent)]
+    Auth(#[from] auth::Error),
     /// Bad arguments.
     #[error("{0}")]
     Usage(String),

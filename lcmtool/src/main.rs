@@ -3,15 +3,24 @@
 //! ```text
 //! lcmtool types                          every type with its fingerprint
 //! lcmtool echo [CHANNEL_REGEX]           decoded messages as JSON lines
-//! lcmtool pub CHANNEL TYPE JSON          encode JSON and publish it
+//! lcmtool pub CHANNEL TYPE JSON          encode JSON, sign it, publish it
 //! lcmtool log2json FILE                  an lcm-logger log as JSON lines
 //! lcmtool json2log JSONL FILE            JSON lines back into a log
+//! lcmtool keygen --out FILE              a new shared key (mode 0600)
 //! ```
+//!
+//! `pub` signs a message whose type has an `auth` field (`grasp.plan_t`, `task_request_t`,
+//! `mocap_scene_t`, `robot_state_t`, `reset_request_t`) with the key of `--key-file FILE` or
+//! `$GRASP_STACK_KEY_FILE`, as sender `lcmtool` (`--sender`); the JSON may leave `auth` out.
+//! Without a key such a message is published as the JSON gives it (unsigned, unless the JSON
+//! carries a tag), with a warning; `--insecure` says that is meant and drops the warning.
+//! `echo --verify` checks the tags of what it prints with the same key (docs/security.md).
 //!
 //! A message of a type this build does not know is printed with its fingerprint and its bytes
 //! in hex, never dropped; `json2log` writes such lines back byte for byte.
 
 mod jsonl;
+mod signing;
 
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
@@ -54,8 +63,20 @@ enum Command {
         /// Exit after this many seconds.
         #[arg(long)]
         timeout: Option<f64>,
+        /// Check each signed message with the key of --key-file (or $GRASP_STACK_KEY_FILE) and
+        /// add "auth": "ok" or the reason it would be refused.
+        #[arg(long)]
+        verify: bool,
+        /// The key file for --verify (64 hex characters).
+        #[arg(long, value_name = "FILE", env = auth::KEY_ENV)]
+        key_file: Option<PathBuf>,
     },
-    /// Encode a JSON message and publish it.
+    /// Encode a JSON message, sign it if its type has an `auth` field, and publish it.
+    ///
+    /// A type with `auth` (plan_t, task_request_t, mocap_scene_t, robot_state_t,
+    /// reset_request_t) is signed with the key of --key-file (or $GRASP_STACK_KEY_FILE); its JSON
+    /// may leave `auth` out. Without a key it is published as the JSON gives it (unsigned unless
+    /// the JSON carries a tag) with a warning; --insecure publishes it so without the warning.
     Pub {
         /// The channel to publish on.
         channel: String,
@@ -67,6 +88,19 @@ enum Command {
         /// LCM URL (default: $LCM_DEFAULT_URL, then LCM's default).
         #[arg(long)]
         lcm_url: Option<String>,
+        /// The key to sign with, for a type with an `auth` field.
+        #[command(flatten)]
+        key: auth::KeyArgs,
+        /// The sender name a signed message carries.
+        #[arg(long, default_value = "lcmtool")]
+        sender: String,
+    },
+    /// Write a new random shared key (64 hex characters) to a new file, mode 0600. Every
+    /// process of the stack then takes `--key-file FILE` (or GRASP_STACK_KEY_FILE=FILE).
+    Keygen {
+        /// The key file to create; an existing file is never overwritten.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
     },
     /// Print an LCM log file as JSON lines: {"event", "channel", "utime", "type", "msg"}.
     Log2json {
@@ -128,7 +162,20 @@ fn run(cli: Cli) -> Result<(), Error> {
             lcm_url,
             count,
             timeout,
+            verify,
+            key_file,
         } => {
+            let mut checker = if verify {
+                let path = key_file.ok_or_else(|| {
+                    Error::Usage(format!(
+                        "--verify needs a key: give --key-file FILE or set {}=FILE",
+                        auth::KEY_ENV
+                    ))
+                })?;
+                Some(signing::EchoVerifier::new(auth::Key::read(&path)?))
+            } else {
+                None
+            };
             let lcm = lcm::Lcm::new(lcm_url.as_deref())?;
             let sub = lcm.subscribe_raw(&channel_regex)?;
             let handler = lcm.spawn_handler(Duration::from_millis(50));
@@ -156,13 +203,14 @@ fn run(cli: Cli) -> Result<(), Error> {
                     .recv_timeout(wait.min(Duration::from_millis(200)))
                 {
                     Ok(m) => {
-                        stdout_line(&event_to_json(
-                            registry,
-                            None,
-                            &m.channel,
-                            m.recv_utime,
-                            &m.data,
-                        ))?;
+                        let mut line =
+                            event_to_json(registry, None, &m.channel, m.recv_utime, &m.data);
+                        if let Some(c) = checker.as_mut() {
+                            if let Some(verdict) = c.check(&m.channel, &m.data) {
+                                line["auth"] = serde_json::Value::String(verdict);
+                            }
+                        }
+                        stdout_line(&line)?;
                         seen += 1;
                     }
                     Err(crossbeam_timeout) if crossbeam_timeout.is_timeout() => {
@@ -181,6 +229,8 @@ fn run(cli: Cli) -> Result<(), Error> {
             type_name,
             json,
             lcm_url,
+            key,
+            sender,
         } => {
             let info = jsonl::find_type(registry, &type_name)?;
             let text = match json.as_str() {
@@ -192,9 +242,44 @@ fn run(cli: Cli) -> Result<(), Error> {
             };
             let value: serde_json::Value = serde_json::from_str(&text)
                 .map_err(|e| Error::Json(format!("the message for {}", info.name), e))?;
-            let data = (info.encode_json)(value)?;
+            let data = match signing::signer_of(info.name) {
+                Some(sign) => {
+                    let security = match key.security() {
+                        Ok(s) => s,
+                        Err(auth::Error::NoKey) => {
+                            eprintln!(
+                                "lcmtool pub: warning: no key (--key-file FILE or {}=FILE): \
+                                 publishing {} unsigned; a receiver with a key refuses it",
+                                auth::KEY_ENV,
+                                info.name
+                            );
+                            auth::Security::Insecure
+                        }
+                        Err(e) => return Err(e.into()),
+                    };
+                    match security {
+                        auth::Security::Keyed(k) => {
+                            let mut signer = auth::Signer::new(&auth::Security::Keyed(k), &sender);
+                            sign(value, &channel, &mut signer)?
+                        }
+                        // As the JSON gives it: a test may craft its own `auth`.
+                        auth::Security::Insecure => (info.encode_json)(value)?,
+                    }
+                }
+                None => (info.encode_json)(value)?,
+            };
             let lcm = lcm::Lcm::new(lcm_url.as_deref())?;
             lcm.publish_raw(&channel, &data)?;
+            Ok(())
+        }
+        Command::Keygen { out } => {
+            auth::Key::generate()?.write_new(&out)?;
+            eprintln!(
+                "lcmtool keygen: wrote a new key to {} (mode 0600); give it to every process \
+                 with --key-file {0} or {}={0}",
+                out.display(),
+                auth::KEY_ENV
+            );
             Ok(())
         }
         Command::Log2json { file, channel } => {

@@ -19,11 +19,18 @@
 //!
 //! The order is the order in which the executor has always reported problems, so that a plan
 //! with several is refused for the same one as before.
+//!
+//! [`check_acceleration`] checks a trajectory's accelerations on their own (neither
+//! [`check_trajectory`] nor [`check_motion`] calls it: a plan's accelerations at the joins of
+//! its steps are the executor's to check across the whole plan). The finite-difference rule:
+//! the velocity of segment k is v_k = (q_{k+1} − q_k) / Δt_k, the acceleration at point k is
+//! a_k = 2 (v_k − v_{k−1}) / (Δt_{k−1} + Δt_k), with the robot at rest before the first point
+//! and after the last (v_{−1} = v_n = 0, Δt_{−1} = Δt_n = 0).
 
 use crate::error::{Error, Result};
 use crate::plan::{Action, StepRef, Trajectory};
 
-/// Position and velocity limits of one joint.
+/// Position, velocity and acceleration limits of one joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimits {
     /// Lowest position (rad or m; `-inf` for a continuous joint).
@@ -32,6 +39,8 @@ pub struct JointLimits {
     pub upper: f64,
     /// Largest speed (rad/s or m/s).
     pub velocity: f64,
+    /// Largest |acceleration| (rad/s² or m/s²; `f64::INFINITY`: unlimited).
+    pub acceleration: f64,
 }
 
 /// The joints a trajectory may move: how the check finds a joint by name.
@@ -115,6 +124,13 @@ impl Tolerances {
     pub fn too_fast(&self, speed: f64, limit: f64) -> bool {
         speed > limit * (1.0 + self.velocity) + self.velocity_absolute
     }
+
+    /// True when `acceleration` (its magnitude) exceeds the acceleration limit `limit` beyond
+    /// the relative tolerance [`Tolerances::velocity`], which accelerations share: both come
+    /// from the same positions and times, with the same rounding. NaN is too much.
+    pub fn too_accelerated(&self, acceleration: f64, limit: f64) -> bool {
+        acceleration.is_nan() || acceleration.abs() > limit * (1.0 + self.velocity)
+    }
 }
 
 /// Why a trajectory is refused. `Display` gives the reason the executor reports after the
@@ -196,6 +212,18 @@ pub enum TrajectoryProblem {
         /// The joint's velocity limit.
         limit: f64,
     },
+    /// A joint accelerating beyond its acceleration limit at a point (see
+    /// [`check_acceleration`] for how the acceleration is computed).
+    TooAccelerated {
+        /// The joint.
+        joint: String,
+        /// The point.
+        point: usize,
+        /// The magnitude of the acceleration there (rad/s² or m/s²).
+        acceleration: f64,
+        /// The joint's acceleration limit.
+        limit: f64,
+    },
 }
 
 impl std::fmt::Display for TrajectoryProblem {
@@ -245,6 +273,15 @@ impl std::fmt::Display for TrajectoryProblem {
                 f,
                 "joint {joint} moves at {speed:.4}/s between points {point} and {}, above its velocity limit {limit:.4}/s",
                 point + 1
+            ),
+            TooAccelerated {
+                joint,
+                point,
+                acceleration,
+                limit,
+            } => write!(
+                f,
+                "joint {joint} accelerates at {acceleration:.4}/s² at point {point}, above its acceleration limit {limit:.4}/s²"
             ),
         }
     }
@@ -353,6 +390,70 @@ pub fn check_trajectory<J: Joints + ?Sized>(
         }
     }
     Ok(ids)
+}
+
+/// Checks the accelerations of a trajectory that passed [`check_trajectory`]: at every point k,
+/// a_k = 2 (v_k − v_{k−1}) / (Δt_{k−1} + Δt_k) of every joint, with v_k = (q_{k+1} − q_k) /
+/// Δt_k and the robot at rest before the first point and after the last (so a motion must
+/// start and end at rest), is within the joint's acceleration limit × (1 +
+/// [`Tolerances::velocity`]). `joints[c]` is the index in `limits` of the trajectory's joint
+/// `c` (as [`check_trajectory`] gives them, with `limits` the robot's, in its configuration
+/// order); a joint without an index or a limit there is not checked. A trajectory of fewer than
+/// two points does not move.
+///
+/// # Errors
+///
+/// [`TrajectoryProblem::TooAccelerated`] for the first point, and at it the first joint in the
+/// trajectory's order, beyond its limit.
+pub fn check_acceleration(
+    t: &Trajectory,
+    joints: &[usize],
+    limits: &[JointLimits],
+    tol: &Tolerances,
+) -> std::result::Result<(), TrajectoryProblem> {
+    let n = t.times.len().min(t.positions.len());
+    if n < 2 {
+        return Ok(());
+    }
+    let dt: Vec<f64> = t.times[..n].windows(2).map(|w| w[1] - w[0]).collect();
+    // The joints checked, with their limits and their segment velocities.
+    let mut checked = Vec::new();
+    for (c, name) in t.joint_names.iter().enumerate() {
+        let Some(l) = joints.get(c).and_then(|&j| limits.get(j)) else {
+            continue;
+        };
+        let Some(q) = t.positions[..n]
+            .iter()
+            .map(|row| row.get(c).copied())
+            .collect::<Option<Vec<f64>>>()
+        else {
+            continue;
+        };
+        let v: Vec<f64> = q
+            .windows(2)
+            .zip(&dt)
+            .map(|(w, &d)| (w[1] - w[0]) / d)
+            .collect();
+        checked.push((name, l, v));
+    }
+    for k in 0..n {
+        let dt_before = if k > 0 { dt[k - 1] } else { 0.0 };
+        let dt_after = if k + 1 < n { dt[k] } else { 0.0 };
+        for (name, l, v) in &checked {
+            let v_before = if k > 0 { v[k - 1] } else { 0.0 };
+            let v_after = if k + 1 < n { v[k] } else { 0.0 };
+            let a = 2.0 * (v_after - v_before) / (dt_before + dt_after);
+            if tol.too_accelerated(a, l.acceleration) {
+                return Err(TrajectoryProblem::TooAccelerated {
+                    joint: (*name).clone(),
+                    point: k,
+                    acceleration: a.abs(),
+                    limit: l.acceleration,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Checks the motion of a step: a move must have points, and its trajectory, or a hand's
@@ -543,6 +644,7 @@ mod tests {
                         lower: -1.0,
                         upper: 1.0,
                         velocity: 1.0,
+                        acceleration: 4.0,
                     },
                 )),
                 "b" => Some((
@@ -551,6 +653,7 @@ mod tests {
                         lower: -2.0,
                         upper: 2.0,
                         velocity: 2.0,
+                        acceleration: 10.0,
                     },
                 )),
                 _ => None,
@@ -791,6 +894,107 @@ mod tests {
             .follow(&back, &traj(&["b"], &[0.0, 1.0], &[&[0.3], &[0.0]]), &[1])
             .unwrap_err();
         assert!(matches!(r, StartProblem::Mismatch { current, .. } if current == 0.0));
+    }
+
+    /// Toy's limits in its configuration order (a: 4 /s², b: 10 /s²).
+    fn toy_limits() -> Vec<JointLimits> {
+        ["a", "b"].map(|n| Toy.joint(n).unwrap().1).to_vec()
+    }
+
+    /// The acceleration check alone (some of these trajectories are too fast as well).
+    fn accel(t: &Trajectory, tol: &Tolerances) -> std::result::Result<(), TrajectoryProblem> {
+        let ids: Vec<usize> = t
+            .joint_names
+            .iter()
+            .map(|n| Toy.joint(n).unwrap().0)
+            .collect();
+        check_acceleration(t, &ids, &toy_limits(), tol)
+    }
+
+    #[test]
+    fn a_trapezoid_sampled_anywhere_is_within_its_acceleration() {
+        // a moves 0.6 at most 4 /s² and 0.8 /s: 0.2 s ramps (0.08 each), 0.55 s cruise.
+        let s = |t: f64| {
+            let (acc, t_ramp, total) = (4.0, 0.2, 0.95);
+            if t <= t_ramp {
+                0.5 * acc * t * t
+            } else if t <= total - t_ramp {
+                0.08 + 0.8 * (t - t_ramp)
+            } else {
+                0.6 - 0.5 * acc * (total - t) * (total - t)
+            }
+        };
+        let times = [0.0, 0.013, 0.1, 0.21, 0.5, 0.51, 0.74, 0.8, 0.949, 0.95];
+        let rows: Vec<Vec<f64>> = times.iter().map(|&t| vec![s(t)]).collect();
+        let rows: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
+        let t = traj(&["a"], &times, &rows);
+        assert_eq!(accel(&t, &RE), Ok(()));
+        // The same positions twice as fast: four times the acceleration.
+        let fast: Vec<f64> = times.iter().map(|t| t / 2.0).collect();
+        let r = accel(&traj(&["a"], &fast, &rows), &RE).unwrap_err();
+        assert!(
+            matches!(r, TrajectoryProblem::TooAccelerated { ref joint, point: 0, acceleration, limit } if joint == "a" && (acceleration - 16.0).abs() < 1e-9 && limit == 4.0),
+            "{r}"
+        );
+    }
+
+    #[test]
+    fn a_motion_starts_and_ends_at_rest() {
+        // a jumps to 0.8 /s at once: 2 × 0.8 / 0.1 = 16 /s² at point 0 (and at point 1).
+        let r = accel(&traj(&["a"], &[0.0, 0.1], &[&[0.0], &[0.08]]), &EX).unwrap_err();
+        assert_eq!(
+            r.to_string(),
+            "joint a accelerates at 16.0000/s² at point 0, above its acceleration limit 4.0000/s²"
+        );
+        // On the limit: 2 × 0.2 / 0.1 = 4 /s².
+        let on = |x: f64| traj(&["a"], &[0.0, 0.1], &[&[0.0], &[x]]);
+        assert_eq!(accel(&on(0.02), &RE), Ok(()));
+        // 1e-10 above passes the replay's relative 1e-9; 1e-8 above only the executor's 1 %.
+        assert_eq!(accel(&on(0.02 * (1.0 + 1e-10)), &RE), Ok(()));
+        assert!(accel(&on(0.02 * (1.0 + 1e-8)), &RE).is_err());
+        assert_eq!(accel(&on(0.02 * (1.0 + 1e-8)), &EX), Ok(()));
+        // One point, or none, does not move; nor does a wait without joints.
+        assert_eq!(accel(&traj(&["a"], &[0.0], &[&[0.9]]), &RE), Ok(()));
+        assert_eq!(accel(&Trajectory::default(), &RE), Ok(()));
+        assert_eq!(accel(&traj(&[], &[0.0, 1.0], &[&[], &[]]), &RE), Ok(()));
+    }
+
+    #[test]
+    fn the_first_point_then_the_first_joint_beyond_its_limit_is_reported() {
+        // a turns at point 1 (5 /s² there, limit 4); b starts at 0.6 /s (12 /s² at point 0,
+        // limit 10).
+        let times = [0.0, 0.1, 0.2, 0.3];
+        let t = traj(
+            &["a", "b"],
+            &times,
+            &[&[0.0, 0.0], &[0.0, 0.06], &[0.05, 0.06], &[0.05, 0.06]],
+        );
+        let r = accel(&t, &RE).unwrap_err();
+        assert!(
+            matches!(r, TrajectoryProblem::TooAccelerated { ref joint, point: 0, acceleration, limit: 10.0 } if joint == "b" && (acceleration - 12.0).abs() < 1e-9),
+            "{r}"
+        );
+        let t = traj(
+            &["a", "b"],
+            &times,
+            &[&[0.0, 0.0], &[0.0, 0.0], &[0.05, 0.0], &[0.05, 0.0]],
+        );
+        let r = accel(&t, &RE).unwrap_err();
+        assert!(
+            matches!(r, TrajectoryProblem::TooAccelerated { ref joint, point: 1, acceleration, .. } if joint == "a" && (acceleration - 5.0).abs() < 1e-9),
+            "{r}"
+        );
+        // Joints are found through their indices (here a gets b's limit, 10 /s²), and a joint
+        // with no acceleration limit is never refused.
+        assert_eq!(check_acceleration(&t, &[1, 0], &toy_limits(), &RE), Ok(()));
+        let unlimited = [
+            JointLimits {
+                acceleration: f64::INFINITY,
+                ..toy_limits()[0]
+            },
+            toy_limits()[1],
+        ];
+        assert_eq!(check_acceleration(&t, &[0, 1], &unlimited, &RE), Ok(()));
     }
 
     #[test]

@@ -171,6 +171,7 @@ struct MotionSection {
     lift_height: Option<f64>,
     drop_clearance: Option<f64>,
     speed_scale: Option<f64>,
+    accel_scale: Option<f64>,
     max_joint_step: Option<f64>,
     max_grasps: Option<usize>,
 }
@@ -302,6 +303,7 @@ impl Config {
         m.lift_height = f.motion.lift_height.unwrap_or(m.lift_height);
         m.drop_clearance = f.motion.drop_clearance.unwrap_or(m.drop_clearance);
         m.speed_scale = f.motion.speed_scale.unwrap_or(m.speed_scale);
+        m.accel_scale = f.motion.accel_scale.unwrap_or(m.accel_scale);
         m.max_joint_step = f.motion.max_joint_step.unwrap_or(m.max_joint_step);
         m.max_grasps = f.motion.max_grasps.unwrap_or(m.max_grasps);
         let positive = [
@@ -309,6 +311,7 @@ impl Config {
             ("motion.step", p.motion.rrt.step),
             ("motion.edge_resolution", p.motion.rrt.edge_resolution),
             ("motion.speed_scale", p.motion.speed_scale),
+            ("motion.accel_scale", p.motion.accel_scale),
             ("motion.max_joint_step", p.motion.max_joint_step),
         ];
         for (name, v) in positive {
@@ -317,6 +320,14 @@ impl Config {
                     "{name} must be positive, got {v}"
                 )));
             }
+        }
+        // Above 1 the planner's own trajectories would break the limits the executor and the
+        // replay hold them to.
+        if p.motion.accel_scale > 1.0 {
+            return Err(Error::InvalidInput(format!(
+                "motion.accel_scale must be at most 1, got {}",
+                p.motion.accel_scale
+            )));
         }
         for b in f.benchmark.values() {
             b.scenes.check()?;

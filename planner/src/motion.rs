@@ -1,6 +1,6 @@
 //! Motion primitives of the task plans: RRT-Connect paths between configurations of a chain
-//! ([`crate::rrt`]), straight palm moves by IK, timing at the joints' velocity limits, the
-//! pre-grasp palm, and the plan's steps as they are built.
+//! ([`crate::rrt`]), straight palm moves by IK, timing within the joints' velocity and
+//! acceleration limits, the pre-grasp palm, and the plan's steps as they are built.
 
 use nalgebra::{Translation3, Vector3};
 use robots::{IkMode, IkOptions, Pose, Robot};
@@ -141,24 +141,142 @@ pub(crate) fn straight(
     })
 }
 
-/// Times a motion: each segment as long as its slowest joint needs at `speed_scale` of its
-/// velocity limit.
-pub(crate) fn timed(robot: &Robot, motion: &Motion, params: &MotionParams) -> Result<Trajectory> {
-    let limits = robot.model.dof_limits();
-    let dense = rrt::densify(&motion.waypoints, params.max_joint_step)?;
-    let mut times = vec![0.0];
-    for w in dense.windows(2) {
-        let dt = motion
-            .dofs
-            .iter()
-            .enumerate()
-            .map(|(k, &d)| (w[1][k] - w[0][k]).abs() / (limits[d].velocity * params.speed_scale))
-            .fold(0.0, f64::max)
-            .max(0.01);
-        times.push(times.last().copied().unwrap_or(0.0) + dt);
+/// Shortest duration of the motion between two waypoints (s): a segment whose joints barely
+/// move (or not at all) still takes this long, so that its points' times stay well apart.
+/// Stretching a whole segment's profile keeps it within the limits (velocities scale with
+/// 1/c, accelerations with 1/c²); stretching single intervals, as the timing before the
+/// acceleration limits did, would not.
+const MIN_SEGMENT_DURATION: f64 = 0.01;
+
+/// The time law of one straight segment between two waypoints: the path parameter
+/// s ∈ [0, 1] (q = a + s (b − a)) follows a trapezoidal speed profile from rest to rest —
+/// constant acceleration `accel` up to `speed`, cruise, the mirror deceleration — or a
+/// triangular one when the segment is too short to reach `speed`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SegmentProfile {
+    /// Largest ṡ (1/s).
+    speed: f64,
+    /// Largest |s̈| (1/s²).
+    accel: f64,
+    /// s at the end of the acceleration phase (0.5 for a triangle).
+    s_ramp: f64,
+    /// Duration of the acceleration phase (s).
+    t_ramp: f64,
+    /// Duration of the whole profile (s).
+    duration: f64,
+}
+
+impl SegmentProfile {
+    /// The fastest profile from `a` to `b` (joints `dofs`) within `speed_scale` of each
+    /// joint's velocity limit and `accel_scale` of its acceleration limit, stretched to
+    /// [`MIN_SEGMENT_DURATION`] when shorter.
+    fn new(
+        robot: &Robot,
+        dofs: &[usize],
+        a: &[f64],
+        b: &[f64],
+        params: &MotionParams,
+    ) -> Result<SegmentProfile> {
+        let limits = robot.model.dof_limits();
+        let accelerations = robot.dof_accelerations();
+        let (mut speed, mut accel) = (f64::INFINITY, f64::INFINITY);
+        for (k, &d) in dofs.iter().enumerate() {
+            let delta = (b[k] - a[k]).abs();
+            if delta == 0.0 {
+                continue;
+            }
+            let v = limits[d].velocity * params.speed_scale;
+            if v.is_nan() || v <= 0.0 {
+                return Err(Error::InvalidInput(format!(
+                    "joint '{}' has no velocity limit but must move",
+                    robot.model.joints[robot.model.dofs[d]].name
+                )));
+            }
+            // Joint k moves delta·ṡ and accelerates delta·s̈.
+            speed = speed.min(v / delta);
+            accel = accel.min(accelerations[d] * params.accel_scale / delta);
+        }
+        if !speed.is_finite() {
+            // Nothing moves: a wait, at rest all along.
+            return Ok(SegmentProfile {
+                speed: 1.0 / MIN_SEGMENT_DURATION,
+                accel: f64::INFINITY,
+                s_ramp: 0.0,
+                t_ramp: 0.0,
+                duration: MIN_SEGMENT_DURATION,
+            });
+        }
+        let mut profile = SegmentProfile::fastest(speed, accel);
+        if profile.duration < MIN_SEGMENT_DURATION {
+            let c = MIN_SEGMENT_DURATION / profile.duration;
+            profile = SegmentProfile::fastest(speed / c, accel / (c * c));
+        }
+        Ok(profile)
     }
-    if dense.len() == 1 {
-        times.truncate(1);
+
+    /// The profile of a unit path at most `speed` and `accel`.
+    fn fastest(speed: f64, accel: f64) -> SegmentProfile {
+        if speed * speed >= accel {
+            // Triangle: accelerate over the first half, decelerate over the second.
+            let t_ramp = (1.0 / accel).sqrt();
+            SegmentProfile {
+                speed: accel * t_ramp,
+                accel,
+                s_ramp: 0.5,
+                t_ramp,
+                duration: 2.0 * t_ramp,
+            }
+        } else {
+            let t_ramp = speed / accel;
+            SegmentProfile {
+                speed,
+                accel,
+                s_ramp: 0.5 * speed * t_ramp,
+                t_ramp,
+                duration: t_ramp + 1.0 / speed,
+            }
+        }
+    }
+
+    /// The time (s from the segment's start) at which the path parameter reaches `s`.
+    fn time_at(&self, s: f64) -> f64 {
+        if s >= 1.0 {
+            self.duration
+        } else if !self.accel.is_finite() {
+            s * self.duration
+        } else if s <= self.s_ramp {
+            (2.0 * s / self.accel).sqrt()
+        } else if s < 1.0 - self.s_ramp {
+            self.t_ramp + (s - self.s_ramp) / self.speed
+        } else {
+            self.duration - (2.0 * (1.0 - s) / self.accel).sqrt()
+        }
+    }
+}
+
+/// Times a motion. The points are the motion's waypoints densified to
+/// [`MotionParams::max_joint_step`]; along each straight segment between two waypoints the
+/// robot follows a [`SegmentProfile`] from rest to rest, so that every joint stays within
+/// `speed_scale` of its velocity limit and `accel_scale` of its acceleration limit. Sampled
+/// at any points, such a profile keeps the finite-difference velocities and accelerations the
+/// executor and the replay check ([`plan::check::check_acceleration`]) within those bounds too,
+/// waypoints included, where the motion comes to rest and turns.
+pub(crate) fn timed(robot: &Robot, motion: &Motion, params: &MotionParams) -> Result<Trajectory> {
+    // The first waypoint (none for an empty motion), checked as densify checks every one.
+    let first = &motion.waypoints[..motion.waypoints.len().min(1)];
+    let mut positions = rrt::densify(first, params.max_joint_step)?;
+    let mut times = vec![0.0; positions.len()];
+    for w in motion.waypoints.windows(2) {
+        let profile = SegmentProfile::new(robot, &motion.dofs, &w[0], &w[1], params)?;
+        // Densified one segment at a time, these are the points densify gives the whole path.
+        let dense = rrt::densify(w, params.max_joint_step)?;
+        let n = (dense.len() - 1) as f64;
+        let t0 = times.last().copied().unwrap_or(0.0);
+        for (i, q) in dense.into_iter().enumerate().skip(1) {
+            // The fraction densify interpolated the point at.
+            times.push(t0 + profile.time_at(i as f64 / n));
+            positions.push(q);
+        }
     }
     Ok(Trajectory {
         joint_names: motion
@@ -167,7 +285,7 @@ pub(crate) fn timed(robot: &Robot, motion: &Motion, params: &MotionParams) -> Re
             .map(|&d| robot.model.joints[robot.model.dofs[d]].name.clone())
             .collect(),
         times,
-        positions: dense,
+        positions,
     })
 }
 
@@ -315,5 +433,206 @@ pub(crate) fn end_of(from: &[f64], motion: &Motion) -> Vec<f64> {
     match motion.waypoints.last() {
         Some(last) => with_dofs(from, &motion.dofs, last),
         None => from.to_vec(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plan::check::check_acceleration;
+    use plan::{check_trajectory, JointLimits, Joints, Tolerances};
+
+    /// HRP2's joints as the replay checks them.
+    struct Hrp2<'r>(&'r Robot);
+
+    impl Joints for Hrp2<'_> {
+        fn robot(&self) -> &str {
+            self.0.name()
+        }
+
+        fn joint(&self, name: &str) -> Option<(usize, JointLimits)> {
+            let d = self.0.model.dof_id(name).ok()?;
+            Some((d, limits(self.0)[d]))
+        }
+    }
+
+    fn limits(robot: &Robot) -> Vec<JointLimits> {
+        robot
+            .model
+            .dof_limits()
+            .iter()
+            .zip(robot.dof_accelerations())
+            .map(|(l, acceleration)| JointLimits {
+                lower: l.lower,
+                upper: l.upper,
+                velocity: l.velocity,
+                acceleration,
+            })
+            .collect()
+    }
+
+    /// The right arm from home through two turns, a repeated waypoint and a tiny step.
+    fn arm_motion(robot: &Robot) -> Motion {
+        let dofs = robot.chain("right_arm").unwrap().dofs.clone();
+        let home = pick_dofs(&robot.named_pose("home").unwrap(), &dofs);
+        let mut far = home.clone();
+        far[0] -= 1.2; // a long segment: ramps and a cruise
+        far[2] += 0.3;
+        let mut back = far.clone();
+        back[0] += 0.1; // a short one, reversing joint 0: a triangle
+        back[3] -= 0.05;
+        let mut tiny = back.clone();
+        tiny[1] += 1e-6;
+        Motion {
+            dofs,
+            waypoints: vec![home, far.clone(), back.clone(), back, tiny],
+        }
+    }
+
+    /// The largest |a_k| / (accel_scale × limit) and |v_k| / (speed_scale × limit) of a
+    /// trajectory, by the executor's finite-difference rule.
+    fn peak_ratios(robot: &Robot, t: &Trajectory, dofs: &[usize], p: &MotionParams) -> (f64, f64) {
+        let l = limits(robot);
+        let n = t.times.len();
+        let (mut acc, mut vel) = (0.0f64, 0.0f64);
+        for (c, &d) in dofs.iter().enumerate() {
+            let v: Vec<f64> = (0..n - 1)
+                .map(|k| {
+                    (t.positions[k + 1][c] - t.positions[k][c]) / (t.times[k + 1] - t.times[k])
+                })
+                .collect();
+            for k in 0..n {
+                let (vb, db) = if k > 0 {
+                    (v[k - 1], t.times[k] - t.times[k - 1])
+                } else {
+                    (0.0, 0.0)
+                };
+                let (va, da) = if k + 1 < n {
+                    (v[k], t.times[k + 1] - t.times[k])
+                } else {
+                    (0.0, 0.0)
+                };
+                acc = acc
+                    .max((2.0 * (va - vb) / (db + da)).abs() / (l[d].acceleration * p.accel_scale));
+            }
+            for x in &v {
+                vel = vel.max(x.abs() / (l[d].velocity * p.speed_scale));
+            }
+        }
+        (acc, vel)
+    }
+
+    #[test]
+    fn a_timed_motion_keeps_its_points_and_stays_within_velocity_and_acceleration() {
+        let robot = robots::load_robot("hrp2").unwrap();
+        let motion = arm_motion(&robot);
+        let params = MotionParams::default();
+        let t = timed(&robot, &motion, &params).unwrap();
+        // The points are densify's, bit for bit; only the times are the profile's.
+        assert_eq!(
+            t.positions,
+            rrt::densify(&motion.waypoints, params.max_joint_step).unwrap()
+        );
+        assert_eq!(t.times.len(), t.positions.len());
+        assert_eq!(t.times[0], 0.0);
+        let ids = check_trajectory(&t, &Hrp2(&robot), &Tolerances::REPLAY).unwrap();
+        assert_eq!(ids, motion.dofs);
+        check_acceleration(&t, &ids, &limits(&robot), &Tolerances::REPLAY).unwrap();
+        // Within the scaled limits, and reaching them: the long segment cruises at
+        // speed_scale of joint 0's limit, the ramps accelerate at accel_scale of its limit.
+        let (acc, vel) = peak_ratios(&robot, &t, &motion.dofs, &params);
+        assert!(acc <= 1.0 + 1e-9 && acc > 0.9, "acceleration ratio {acc}");
+        assert!(vel <= 1.0 + 1e-9 && vel > 0.99, "velocity ratio {vel}");
+        // At rest at the start, at the end and at every waypoint: the first and last
+        // intervals are the slowest of their segments.
+        let speed = |k: usize| {
+            (0..motion.dofs.len())
+                .map(|c| (t.positions[k + 1][c] - t.positions[k][c]).abs())
+                .fold(0.0, f64::max)
+                / (t.times[k + 1] - t.times[k])
+        };
+        let n = t.times.len();
+        assert!(
+            speed(0) < 0.25 * speed(n / 4),
+            "{} {}",
+            speed(0),
+            speed(n / 4)
+        );
+        // The long segment: 1.2 rad of joint 0 at 1.75 rad/s and 5 rad/s² takes
+        // 0.35 + 1.2 / 1.75 s.
+        let first_waypoint_end = t
+            .positions
+            .iter()
+            .position(|q| q == &motion.waypoints[1])
+            .unwrap();
+        let expected = 0.35 + 1.2 / 1.75;
+        assert!(
+            (t.times[first_waypoint_end] - expected).abs() < 1e-9,
+            "{}",
+            t.times[first_waypoint_end]
+        );
+        // The repeated waypoint and the 1e-6 rad step each take the shortest segment time.
+        let total = *t.times.last().unwrap();
+        assert!((t.times[n - 1] - t.times[n - 2] - MIN_SEGMENT_DURATION).abs() < 1e-12);
+        assert!((t.times[n - 2] - t.times[n - 3] - MIN_SEGMENT_DURATION).abs() < 1e-12);
+        assert!(total > expected);
+    }
+
+    #[test]
+    fn harsher_scales_give_faster_motions_still_within_the_limits() {
+        let robot = robots::load_robot("hrp2").unwrap();
+        let motion = arm_motion(&robot);
+        let slow = MotionParams::default();
+        let fast = MotionParams {
+            speed_scale: 1.0,
+            accel_scale: 1.0,
+            ..MotionParams::default()
+        };
+        let (ts, tf) = (
+            timed(&robot, &motion, &slow).unwrap(),
+            timed(&robot, &motion, &fast).unwrap(),
+        );
+        assert_eq!(ts.positions, tf.positions);
+        assert!(tf.times.last() < ts.times.last());
+        check_acceleration(&tf, &motion.dofs, &limits(&robot), &Tolerances::REPLAY).unwrap();
+        let (acc, vel) = peak_ratios(&robot, &tf, &motion.dofs, &fast);
+        assert!(acc <= 1.0 + 1e-9 && vel <= 1.0 + 1e-9, "{acc} {vel}");
+    }
+
+    #[test]
+    fn one_waypoint_is_one_point_at_rest_and_none_is_no_point() {
+        let robot = robots::load_robot("hrp2").unwrap();
+        let params = MotionParams::default();
+        let one = Motion {
+            dofs: vec![0, 1],
+            waypoints: vec![vec![0.1, 0.2]],
+        };
+        let t = timed(&robot, &one, &params).unwrap();
+        assert_eq!((t.times, t.positions), (vec![0.0], vec![vec![0.1, 0.2]]));
+        let none = Motion {
+            dofs: vec![0],
+            waypoints: vec![],
+        };
+        let t = timed(&robot, &none, &params).unwrap();
+        assert!(t.times.is_empty() && t.positions.is_empty());
+    }
+
+    #[test]
+    fn a_profile_is_a_trapezoid_or_a_triangle_from_rest_to_rest() {
+        // 1 /s at most, 4 /s²: 0.25 s ramps over 0.125 each, 0.75 s cruise.
+        let p = SegmentProfile::fastest(1.0, 4.0);
+        assert_eq!((p.s_ramp, p.t_ramp, p.duration), (0.125, 0.25, 1.25));
+        assert_eq!(p.time_at(0.0), 0.0);
+        assert!((p.time_at(0.125) - 0.25).abs() < 1e-15);
+        assert!((p.time_at(0.5) - 0.625).abs() < 1e-15);
+        assert!((p.time_at(1.0 - 0.5 * 4.0 * 0.01) - (1.25 - 0.1)).abs() < 1e-12);
+        assert_eq!(p.time_at(1.0), 1.25);
+        // Too short to reach 3 /s at 4 /s²: the peak is 2 /s at 0.5 s.
+        let p = SegmentProfile::fastest(3.0, 4.0);
+        assert_eq!(
+            (p.speed, p.s_ramp, p.t_ramp, p.duration),
+            (2.0, 0.5, 0.5, 1.0)
+        );
+        assert!((p.time_at(0.5) - 0.5).abs() < 1e-15);
     }
 }

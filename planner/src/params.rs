@@ -32,6 +32,9 @@ pub struct MotionParams {
     pub drop_clearance: f64,
     /// Fraction of each joint's velocity limit the trajectories use.
     pub speed_scale: f64,
+    /// Fraction of each joint's acceleration limit ([`robots::Robot::dof_accelerations`]) the
+    /// trajectories use, in (0, 1].
+    pub accel_scale: f64,
     /// Largest joint change between trajectory points, radians.
     pub max_joint_step: f64,
     /// Valid grasps tried before a pick fails.
@@ -46,6 +49,7 @@ impl Default for MotionParams {
             lift_height: 0.06,
             drop_clearance: 0.04,
             speed_scale: 0.5,
+            accel_scale: 0.5,
             max_joint_step: 0.05,
             max_grasps: 10,
         }

@@ -5,14 +5,19 @@
 //! The robot moves through every trajectory point and every configuration between them (at a
 //! set joint resolution); objects follow the hands that hold them as the sim bridge moves them
 //! ([`scene::object_follow`]). Checked at every configuration:
-//! - each step starts where the last ended, times increase, positions and velocities stay
-//!   within the model's limits;
+//! - each step starts where the last ended, times increase, positions, velocities and
+//!   accelerations stay within the model's limits ([`plan::check_trajectory`] and
+//!   [`plan::check::check_acceleration`], with [`Tolerances::REPLAY`]);
 //! - the robot hits neither itself nor a fixed body (table, obstacle, container);
 //! - no link touches an object, except the links of a hand that grasps that object in the plan;
 //! - a held object hits no fixed body, except in the motion right after it is taken (the lift
 //!   off what it stood on) and right before it is let go (the set-down).
+//!
+//! [`check_recorded_configuration`] checks a configuration the robot was recorded in against
+//! a scene frame ([`FrameBodies`]) with the same allowances: no self-collision, no fixed body
+//! hit, and no object touched but by the links of a hand that grasps it.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap};
 
 use nalgebra::Point3;
 use parry3d_f64::query;
@@ -124,6 +129,12 @@ pub fn replay_plan(
         }
     }
     let joints = RobotJoints::new(robot);
+    let dof_limits: Vec<JointLimits> = robot
+        .model
+        .dof_names()
+        .into_iter()
+        .filter_map(|n| joints.joint(n).map(|(_, l)| l))
+        .collect();
     let mut q = start.to_vec();
     let mut report = ReplayReport {
         configurations: 0,
@@ -166,6 +177,12 @@ pub fn replay_plan(
             .and_then(|_| {
                 StartCheck::new(&q, Tolerances::REPLAY.start)
                     .follow(&step.reference(k), trajectory, &dofs)
+                    .map_err(|p| p.to_string())
+            })
+            .and_then(|_| {
+                // Each motion from rest to rest: the planner's trajectories start and end
+                // still, so no plan needs a join of two steps to be checked across.
+                plan::check::check_acceleration(trajectory, &dofs, &dof_limits, &Tolerances::REPLAY)
                     .map_err(|p| p.to_string())
             });
         if let Err(p) = checked {
@@ -214,6 +231,7 @@ fn trajectory_dofs(robot: &Robot, t: &Trajectory) -> Result<Vec<usize>> {
 struct RobotJoints<'r> {
     robot: &'r Robot,
     limits: Vec<robots::Limits>,
+    accelerations: Vec<f64>,
 }
 
 impl<'r> RobotJoints<'r> {
@@ -221,6 +239,7 @@ impl<'r> RobotJoints<'r> {
         RobotJoints {
             robot,
             limits: robot.model.dof_limits(),
+            accelerations: robot.dof_accelerations(),
         }
     }
 }
@@ -239,6 +258,7 @@ impl Joints for RobotJoints<'_> {
                 lower: l.lower,
                 upper: l.upper,
                 velocity: l.velocity,
+                acceleration: *self.accelerations.get(d)?,
             },
         ))
     }
@@ -289,6 +309,146 @@ fn check_configuration(
         }
     }
     Ok(None)
+}
+
+/// The bodies of one scene frame as [`check_recorded_configuration`] checks a configuration
+/// against them, in the robot's frame: the fixed bodies (table, obstacles, containers) and
+/// the target objects, apart. The default has no bodies: a configuration is then checked for
+/// self-collision only.
+#[derive(Default)]
+pub struct FrameBodies {
+    fixed: Environment,
+    objects: Environment,
+}
+
+impl FrameBodies {
+    /// The bodies of `scene`, placed relative to its robot base. `shapes` caches the object
+    /// models' collision shapes by model name, so that a log's frames load each model once.
+    ///
+    /// # Errors
+    ///
+    /// A scene without a robot base, a body with a bad pose or an unknown model.
+    pub fn new(scene: &Scene, shapes: &mut HashMap<String, SharedShape>) -> Result<FrameBodies> {
+        let to_robot = scene.robot_base()?.inverse();
+        let (mut fixed, mut objects) = (Vec::new(), Vec::new());
+        for b in &scene.bodies {
+            if b.kind == BodyKind::RobotBase {
+                continue;
+            }
+            let shape = match shapes.get(&b.model) {
+                Some(s) => s.clone(),
+                None => {
+                    let s = robots::load_object(&b.model)?.shape;
+                    shapes.insert(b.model.clone(), s.clone());
+                    s
+                }
+            };
+            let body = robots::Body {
+                name: b.name.clone(),
+                shape,
+                pose: to_robot * b.pose()?,
+            };
+            if b.kind == BodyKind::TargetObject {
+                objects.push(body);
+            } else {
+                fixed.push(body);
+            }
+        }
+        Ok(FrameBodies {
+            fixed: Environment::from_bodies(fixed)?,
+            objects: Environment::from_bodies(objects)?,
+        })
+    }
+}
+
+/// Checks a configuration `q` the robot was recorded in against the bodies of a scene frame,
+/// with the allowances of [`replay_plan`]: the robot must hit neither itself nor a fixed
+/// body, and may touch a target object only with the links of a hand that grasps it (`grasps`:
+/// (hand, object) pairs, such as a plan's attaches; the hand holding an object or closing on
+/// it touches it). `None` when nothing is wrong, else what is ("link r_elbow hits link
+/// chest (self-collision)", "link r_hand hits obstacle_2").
+///
+/// # Errors
+///
+/// A configuration of the wrong length or out of the model's domain, or a hand of `grasps`
+/// the robot does not have.
+pub fn check_recorded_configuration(
+    robot: &Robot,
+    bodies: &FrameBodies,
+    q: &[f64],
+    grasps: &BTreeSet<(String, String)>,
+) -> Result<Option<String>> {
+    let poses = robot.model.fk(q)?;
+    let shapes = &robot.collision.shapes;
+    let pair_depth = |a: usize, b: usize| match (&shapes[a], &shapes[b]) {
+        (Some(x), Some(y)) => robots::penetration_depth(x, &poses[a], y, &poses[b]),
+        _ => 0.0,
+    };
+    if let Some(&(a, b)) = robot
+        .collision
+        .colliding_pairs(&poses, &robot.self_pairs)
+        .iter()
+        .find(|&&(a, b)| pair_depth(a, b) > robots::GRAZE_TOLERANCE)
+    {
+        return Ok(Some(format!(
+            "link {} hits link {} (self-collision)",
+            robot.model.links[a].name, robot.model.links[b].name
+        )));
+    }
+    let link = |l: usize| robot.model.links[l].name.clone();
+    // A graze of at most robots::GRAZE_TOLERANCE is touching (the planner checks its paths at
+    // samples; a recorded state falls between them), as the executor counts it.
+    let depth = |l: usize, env: &robots::Environment, b: usize| -> f64 {
+        let body = &env.bodies()[b];
+        shapes[l].as_ref().map_or(0.0, |s| {
+            robots::penetration_depth(s, &poses[l], &body.shape, &body.pose)
+        })
+    };
+    if let Some(&(l, b)) = robot
+        .env_collisions_at(&poses, &bodies.fixed, &[], &[])
+        .iter()
+        .find(|&&(l, b)| depth(l, &bodies.fixed, b) > robots::GRAZE_TOLERANCE)
+    {
+        return Ok(Some(format!(
+            "link {} hits {} ({:.1} mm deep)",
+            link(l),
+            bodies.fixed.bodies()[b].name,
+            depth(l, &bodies.fixed, b) * 1e3
+        )));
+    }
+    let mut touching: Vec<(usize, &str)> = Vec::new();
+    for (hand, object) in grasps {
+        touching.extend(
+            robot
+                .hand(hand)?
+                .links
+                .iter()
+                .map(|&l| (l, object.as_str())),
+        );
+    }
+    for (l, b) in robot.env_collisions_at(&poses, &bodies.objects, &[], &[]) {
+        let object = &bodies.objects.bodies()[b].name;
+        if !touching.contains(&(l, object.as_str()))
+            && depth(l, &bodies.objects, b) > robots::GRAZE_TOLERANCE
+        {
+            return Ok(Some(format!("link {} hits {object}", link(l))));
+        }
+    }
+    Ok(None)
+}
+
+/// The (hand, object) pairs a plan's attaches and detaches name: the grasps whose hand may
+/// touch its object ([`check_recorded_configuration`]).
+pub fn grasps_of(steps: &[Step]) -> BTreeSet<(String, String)> {
+    steps
+        .iter()
+        .filter_map(|s| match &s.action {
+            Action::Attach { hand, object } | Action::Detach { hand, object } => {
+                Some((hand.clone(), object.clone()))
+            }
+            _ => None,
+        })
+        .collect()
 }
 
 /// The position of an object's frame origin, robot frame, from a report.
@@ -377,6 +537,35 @@ mod tests {
             r.problems.iter().any(|p| p.contains("outside its limits")),
             "{:?}",
             r.problems
+        );
+    }
+
+    #[test]
+    fn a_plan_timed_too_fast_for_the_acceleration_limits_is_reported() {
+        let robot = robots::load_robot("hrp2").unwrap();
+        let scene = scene();
+        let start = robot.named_pose("home").unwrap();
+        let mut steps = a_plan(&robot, &scene, &start);
+        // The first move 1.5 times as fast: its speeds stay within the limits (0.75 of them),
+        // its accelerations do not (1.125 of them).
+        let k = steps
+            .iter()
+            .position(|s| matches!(s.action, Action::Move(_)))
+            .unwrap();
+        if let Action::Move(trajectory) = &mut steps[k].action {
+            for t in &mut trajectory.times {
+                *t /= 1.5;
+            }
+        }
+        let r = replay_plan(&robot, &scene, &steps, &start, 0.01).unwrap();
+        assert_eq!(r.problems.len(), 1, "{:?}", r.problems);
+        let p = &r.problems[0];
+        assert!(
+            p.starts_with(&format!("step {k} ("))
+                && p.contains("accelerates at")
+                && p.contains("at point ")
+                && p.contains("above its acceleration limit 10.0000/s²"),
+            "{p}"
         );
     }
 }

@@ -58,7 +58,10 @@ pub(crate) struct SamplingArgs {
 #[derive(Subcommand, Debug)]
 pub(crate) enum Command {
     /// The planner process: plans the TASK_REQUESTs it receives in the newest MOCAP_SCENE from
-    /// the newest ROBOT_STATE, publishes PLAN and PLANNER_STATUS.
+    /// the newest ROBOT_STATE, publishes PLAN and PLANNER_STATUS. It needs the stack's key
+    /// (--key-file or $GRASP_STACK_KEY_FILE): it checks the tag of every task request, scene
+    /// and robot state, drops and counts (in PLANNER_STATUS) those it refuses, and signs its
+    /// plans. With --insecure instead it checks and signs nothing, and says so.
     Serve {
         /// LCM URL (default: $LCM_DEFAULT_URL, then LCM's default).
         #[arg(long)]
@@ -80,6 +83,12 @@ pub(crate) enum Command {
         /// $XDG_CACHE_HOME/grasp-stack/grasp-sets, else $HOME/.cache/grasp-stack/grasp-sets].
         #[arg(long)]
         grasp_cache: Option<PathBuf>,
+        /// A task request, scene or robot state whose authentication time is further than
+        /// this from the planner's clock is refused as stale, seconds.
+        #[arg(long, value_name = "SECONDS", default_value_t = auth::DEFAULT_WINDOW.as_secs_f64())]
+        auth_window: f64,
+        #[command(flatten)]
+        key: auth::KeyArgs,
         #[command(flatten)]
         setup: SetupArgs,
     },

@@ -25,6 +25,11 @@ pub enum Error {
     #[error(transparent)]
     Robot(#[from] robots::Error),
 
+    /// The key options of `planner serve`: no key and no --insecure, or a key file that
+    /// cannot be read.
+    #[error(transparent)]
+    Auth(#[from] auth::Error),
+
     /// LCM could not be opened, subscribed to or published on.
     #[error("LCM: {0}")]
     Lcm(#[from] lcm::Error),

@@ -61,6 +61,8 @@ fn run(cli: Cli) -> crate::Result<()> {
             scene_max_age,
             status_rate,
             grasp_cache,
+            auth_window,
+            key,
             setup,
         } => {
             if !(scene_max_age.is_finite() && scene_max_age > 0.0) {
@@ -68,7 +70,14 @@ fn run(cli: Cli) -> crate::Result<()> {
                     "--scene-max-age must be positive".into(),
                 ));
             }
+            if !(auth_window.is_finite() && auth_window > 0.0) {
+                return Err(crate::Error::InvalidInput(
+                    "--auth-window must be a positive number of seconds".into(),
+                ));
+            }
             serve::serve(&serve::ServeOptions {
+                security: key.security()?,
+                auth_window: std::time::Duration::from_secs_f64(auth_window),
                 lcm_url,
                 robot,
                 config: setup.config.clone(),

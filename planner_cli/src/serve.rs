@@ -1,15 +1,23 @@
 //! `planner serve`: the planner process. Subscribes to the scene, the robot state and task
 //! requests; publishes plans and its status. One task at a time; requests arriving meanwhile
 //! wait in a queue. Every request ends in a plan or in a failure status with the reason.
+//!
+//! Authentication (docs/security.md): every task request, scene and robot state is checked
+//! with the stack's key as soon as it is decoded; one that is unsigned, wrongly tagged,
+//! replayed or stale is dropped, counted per reason in PLANNER_STATUS (`refused_reasons`,
+//! `refused_counts`) and logged (the 1st, 2nd, 4th, 8th, … of each reason). Every plan is
+//! signed as sender `planner`. Run `--insecure`, nothing is checked or signed, a warning says
+//! so at start and every PLANNER_STATUS has `insecure` set.
 
 use std::collections::{BTreeMap, VecDeque};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use crate::Error;
+use auth::{Security, Signed, Signer, Verifier};
 use crossbeam_channel::{select, tick};
 use grasp::GraspSet;
-use lcm::Lcm;
+use lcm::{Lcm, Received};
 use lcmtypes::channels;
 use lcmtypes::grasp::{MocapScene, PlannerStatus, RobotState, TaskRequest};
 use planner::config::{load_grasp_set, Config};
@@ -36,17 +44,54 @@ pub struct ServeOptions {
     pub scene_max_age: Duration,
     /// Status messages per second when nothing changes.
     pub status_rate: f64,
+    /// The key that checks what arrives and signs the plans, or none (`--insecure`).
+    pub security: Security,
+    /// A message whose authentication time is further than this from the planner's clock is
+    /// refused as stale.
+    pub auth_window: Duration,
 }
+
+/// The sender name of the planner's plans.
+const SENDER: &str = "planner";
 
 struct Planner {
     lcm: Lcm,
     status: PlannerStatus,
     next_plan_id: i64,
+    verifier: Verifier,
+    signer: Signer,
 }
 
 impl Planner {
+    /// Whether a received message is authentic; a refused one is counted (in the status) and
+    /// logged, the first of each reason and then at powers of two.
+    fn accept<M: Signed>(&mut self, r: &Received<M>) -> bool {
+        let Err(refusal) = self.verifier.check(&r.channel, &r.msg, r.recv_utime) else {
+            return true;
+        };
+        let reason = refusal.reason();
+        let n = self
+            .verifier
+            .counts()
+            .list()
+            .into_iter()
+            .find_map(|(k, n)| (k == reason).then_some(n))
+            .unwrap_or(0);
+        if n > 0 && (n as u64).is_power_of_two() {
+            tracing::warn!(
+                "refused: {} ({n} refused as {reason} so far; logged at powers of two)",
+                refusal.describe(&r.channel)
+            );
+        }
+        false
+    }
+
     fn publish_status(&mut self) {
         self.status.utime = lcm::utime_now();
+        let refused = self.verifier.counts().list();
+        self.status.num_refused = refused.len() as i32;
+        self.status.refused_reasons = refused.iter().map(|(r, _)| r.clone()).collect();
+        self.status.refused_counts = refused.iter().map(|(_, n)| *n).collect();
         if let Err(e) = self.lcm.publish(channels::PLANNER_STATUS, &self.status) {
             tracing::warn!("cannot publish the planner status: {e}");
         }
@@ -108,10 +153,22 @@ fn compute_grasp_set(
 /// Runs the process until it is killed.
 pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
     let lcm = Lcm::new(opts.lcm_url.as_deref())?;
+    let insecure = opts.security.is_insecure();
+    if insecure {
+        tracing::warn!(
+            "running without a key (--insecure): task requests, scenes and robot states are not \
+             checked and plans are not signed; anyone on the network can command the planner"
+        );
+    }
     let mut p = Planner {
         lcm: lcm.clone(),
-        status: PlannerStatus::default(),
+        status: PlannerStatus {
+            insecure,
+            ..Default::default()
+        },
         next_plan_id: 1,
+        verifier: Verifier::new(&opts.security, opts.auth_window),
+        signer: Signer::new(&opts.security, SENDER),
     };
     p.set_state(PlannerStatus::STATE_STARTING, "");
     let scenes = lcm.subscribe::<MocapScene>(channels::MOCAP_SCENE)?;
@@ -153,10 +210,11 @@ pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
         }
     }
     eprintln!(
-        "planner: serving {} ({} grasp sets) on {}",
+        "planner: serving {} ({} grasp sets) on {}{}",
         opts.robot,
         sets.len(),
-        lcm.url()
+        lcm.url(),
+        if insecure { ", INSECURE (no key)" } else { "" }
     );
     p.status.progress = 1.0;
     p.set_state(PlannerStatus::STATE_IDLE, "");
@@ -167,16 +225,17 @@ pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
     loop {
         select! {
             recv(scenes.receiver()) -> m => match m {
-                Ok(Ok(r)) => scene = Some((r.msg, Instant::now())),
+                Ok(Ok(r)) => if p.accept(&r) { scene = Some((r.msg, Instant::now())) },
                 Ok(Err(bad)) => { p.status.bad_messages += 1; tracing::warn!("{bad}"); }
                 Err(_) => return Err(Error::SubscriptionClosed),
             },
             recv(states.receiver()) -> m => match m {
-                Ok(Ok(r)) => state = Some(r.msg),
+                Ok(Ok(r)) => if p.accept(&r) { state = Some(r.msg) },
                 Ok(Err(bad)) => { p.status.bad_messages += 1; tracing::warn!("{bad}"); }
                 Err(_) => return Err(Error::SubscriptionClosed),
             },
             recv(tasks.receiver()) -> m => match m {
+                Ok(Ok(r)) if !p.accept(&r) => p.publish_status(),
                 Ok(Ok(r)) => {
                     p.status.tasks_received += 1;
                     queue.push_back((r.msg, Instant::now()));
@@ -193,10 +252,14 @@ pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
         // Drain what arrived at the same time before planning, so that the newest scene and
         // state are used.
         while let Ok(Ok(r)) = scenes.receiver().try_recv() {
-            scene = Some((r.msg, Instant::now()));
+            if p.accept(&r) {
+                scene = Some((r.msg, Instant::now()));
+            }
         }
         while let Ok(Ok(r)) = states.receiver().try_recv() {
-            state = Some(r.msg);
+            if p.accept(&r) {
+                state = Some(r.msg);
+            }
         }
         if let Some((task, received)) = queue.pop_front() {
             p.status.task_id = task.task_id;
@@ -218,8 +281,9 @@ pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
                 Ok(plan) => {
                     let plan_id = p.next_plan_id;
                     p.next_plan_id += 1;
-                    let msg =
+                    let mut msg =
                         messages::plan_message(&plan, plan_id, task.task_id, lcm::utime_now());
+                    p.signer.sign(channels::PLAN, &mut msg);
                     if let Err(e) = p.lcm.publish(channels::PLAN, &msg) {
                         p.status.tasks_failed += 1;
                         p.set_state(

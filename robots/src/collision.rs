@@ -459,3 +459,18 @@ fn aabb_distance(a: &Aabb, b: &Aabb) -> f64 {
     }
     s.sqrt()
 }
+
+/// How deep one shape may reach into another and still count as touching, not colliding (m):
+/// collisions along a motion are checked at samples, and two checkers (the planner's, the
+/// executor's, the log replay's) sample the same path at different points, so a path one found
+/// free may graze a body between its samples by a fraction of a millimetre.
+pub const GRAZE_TOLERANCE: f64 = 0.001;
+
+/// How deep `a` at `pose_a` and `b` at `pose_b` reach into each other (m; 0 when they do not
+/// touch, or when the depth cannot be computed for this pair of shapes).
+pub fn penetration_depth(a: &SharedShape, pose_a: &Pose, b: &SharedShape, pose_b: &Pose) -> f64 {
+    query::contact(pose_a, a.as_ref(), pose_b, b.as_ref(), 0.0)
+        .ok()
+        .flatten()
+        .map_or(0.0, |c| (-c.dist).max(0.0))
+}

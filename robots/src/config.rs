@@ -1,4 +1,5 @@
-//! The TOML configuration next to each robot URDF: chains, hands, preshapes and named poses.
+//! The TOML configuration next to each robot URDF: chains, hands, preshapes, named poses and
+//! acceleration limits.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -66,6 +67,34 @@ pub struct HandConfig {
     pub support_clearance: Option<f64>,
 }
 
+/// The acceleration limit the robots crate gives every actuated joint of a robot whose TOML
+/// names none (rad/s² or m/s²): no `[limits] acceleration` and no override for the joint.
+///
+/// URDF has no acceleration limit, so this is a made-up but moderate figure: a joint at 3.5 rad/s
+/// (HRP2's shoulders) reaches full speed in 0.35 s, which a kinematic model tracks easily and
+/// a real arm of that size would too.
+pub const DEFAULT_ACCELERATION: f64 = 10.0;
+
+/// The `[limits]` table: acceleration limits, which URDF cannot express.
+///
+/// ```toml
+/// [limits]
+/// acceleration = 10.0          # every actuated joint (rad/s² or m/s²)
+/// [limits.joints]
+/// r_hand_joint = 5.0           # overrides, by actuated joint name
+/// ```
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsConfig {
+    /// Largest |acceleration| of every actuated joint not overridden (rad/s² or m/s²);
+    /// absent, [`DEFAULT_ACCELERATION`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration: Option<f64>,
+    /// Per-joint overrides of `acceleration`, by actuated joint name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub joints: BTreeMap<String, f64>,
+}
+
 /// The whole robot configuration file.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -87,10 +116,17 @@ pub struct RobotConfig {
     /// Named configurations (joint name → value; joints not named are zero).
     #[serde(default)]
     pub poses: BTreeMap<String, BTreeMap<String, f64>>,
+    /// Acceleration limits (absent: [`DEFAULT_ACCELERATION`] for every joint).
+    #[serde(default)]
+    pub limits: LimitsConfig,
 }
 
 impl RobotConfig {
     /// Reads and parses a config file.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Io`] when the file cannot be read, else those of [`RobotConfig::parse`].
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
@@ -100,6 +136,10 @@ impl RobotConfig {
     }
 
     /// Parses config text (`path` is used in error messages).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Config`] when the text is not TOML of this shape (unknown keys included).
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
         toml::from_str(text).map_err(|e| Error::Config {
             path: PathBuf::from(path),

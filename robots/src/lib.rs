@@ -50,8 +50,11 @@ pub mod render;
 pub mod robot;
 
 pub use acl::{AllowedCollisions, AllowedPair, AllowedReason};
-pub use collision::{contact_points, Body, CollisionModel, Contact, Environment, RayHit};
-pub use config::{ChainConfig, HandConfig, RobotConfig};
+pub use collision::{
+    contact_points, penetration_depth, Body, CollisionModel, Contact, Environment, RayHit,
+    GRAZE_TOLERANCE,
+};
+pub use config::{ChainConfig, HandConfig, LimitsConfig, RobotConfig, DEFAULT_ACCELERATION};
 pub use error::{Error, Result};
 pub use hand::Hand;
 pub use ik::{IkMode, IkOptions, IkSolution};

@@ -7,7 +7,7 @@ use parry3d_f64::shape::SharedShape;
 
 use crate::acl::AllowedCollisions;
 use crate::collision::{CollisionModel, Environment};
-use crate::config::RobotConfig;
+use crate::config::{LimitsConfig, RobotConfig, DEFAULT_ACCELERATION};
 use crate::error::{Error, Result};
 use crate::hand::{Hand, LinkContact};
 use crate::ik::{self, IkOptions, IkSolution};
@@ -34,11 +34,19 @@ pub struct Robot {
     pub self_pairs: Vec<(usize, usize)>,
     /// Directory of the config file.
     pub dir: PathBuf,
+    /// Acceleration limit of each degree of freedom, in configuration order, resolved from
+    /// `config.limits` by [`Robot::assemble`] (so that a bad override fails at load).
+    accelerations: Vec<f64>,
 }
 
 impl Robot {
     /// Loads a robot from its config file (which names the URDF and the allowed-collision list).
     /// A missing allowed-collision file is replaced by the adjacent pairs only (with a warning).
+    ///
+    /// # Errors
+    ///
+    /// Those of reading and parsing the config, the URDF and the allowed-collision list, and
+    /// of [`Robot::assemble`].
     pub fn load(config_path: &Path) -> Result<Self> {
         let config = RobotConfig::load(config_path)?;
         let dir = config_path.parent().unwrap_or(Path::new(".")).to_path_buf();
@@ -58,6 +66,12 @@ impl Robot {
     }
 
     /// Builds a robot from parts (e.g. a model loaded from a string in tests).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Input`] for an unknown IK solver, a hand on an unknown chain, an acceleration
+    /// override naming no actuated joint or an acceleration limit that is not a finite positive
+    /// number; the errors of [`Chain::new`] and [`Hand::from_config`] (unknown links, joints).
     pub fn assemble(
         model: Model,
         config: RobotConfig,
@@ -90,6 +104,7 @@ impl Robot {
             hands.push(hand);
         }
         let self_pairs = acl.pairs_to_check(&model, &collision);
+        let accelerations = resolve_accelerations(&model, &config.limits)?;
         Ok(Robot {
             model,
             config,
@@ -99,7 +114,16 @@ impl Robot {
             acl,
             self_pairs,
             dir,
+            accelerations,
         })
+    }
+
+    /// The acceleration limit (largest |acceleration|, rad/s² or m/s²) of each degree of
+    /// freedom, in configuration order (`model.dof_names()`): the `[limits.joints]` override
+    /// of the joint, else `[limits] acceleration`, else [`crate::config::DEFAULT_ACCELERATION`].
+    /// Every value is finite and positive ([`Robot::assemble`] refuses others).
+    pub fn dof_accelerations(&self) -> Vec<f64> {
+        self.accelerations.clone()
     }
 
     /// The robot name.
@@ -524,4 +548,45 @@ fn check_pose(p: &Pose) -> Result<()> {
     } else {
         Err(Error::Input("pose has non-finite values".into()))
     }
+}
+
+/// The acceleration limit of each degree of freedom of `model` from the `[limits]` table.
+///
+/// # Errors
+///
+/// [`Error::Input`] for an override naming no actuated joint (a mimic or fixed joint has no
+/// acceleration of its own to limit) or a limit that is not a finite positive number.
+fn resolve_accelerations(model: &Model, limits: &LimitsConfig) -> Result<Vec<f64>> {
+    let names = model.dof_names();
+    let default = limits.acceleration.unwrap_or(DEFAULT_ACCELERATION);
+    // A zero limit would make every motion of the joint impossible to time, and the planner
+    // would divide by it; an infinite one is "unlimited", which this file cannot mean.
+    let valid = |what: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(Error::Input(format!(
+                "{what}: acceleration limit must be a finite positive number, got {v}"
+            )))
+        }
+    };
+    valid(
+        &format!("robot '{}' [limits] acceleration", model.name),
+        default,
+    )?;
+    let mut out = vec![default; names.len()];
+    for (joint, &v) in &limits.joints {
+        let Some(d) = names.iter().position(|n| n == joint) else {
+            return Err(Error::Input(format!(
+                "robot '{}' [limits.joints] names '{joint}', which is not an actuated joint (actuated joints: {})",
+                model.name,
+                Model::known(names.iter().copied())
+            )));
+        };
+        out[d] = valid(
+            &format!("robot '{}' [limits.joints] {joint}", model.name),
+            v,
+        )?;
+    }
+    Ok(out)
 }

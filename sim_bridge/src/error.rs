@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 /// Everything that can go wrong in the sim bridge: a scenario that does not load, an option
-/// out of range, a robot state that cannot be applied, a log with nothing to replay, LCM.
+/// out of range, a robot state that cannot be applied, a log with nothing to replay, a key
+/// that cannot be read, LCM.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// The scenario file does not parse or check (from the planner's scene reader).
@@ -53,18 +54,6 @@ pub enum Error {
         known: String,
     },
 
-    /// A robot state says a hand holds a body the scenario does not have, or one that cannot
-    /// be held (the robot base).
-    #[error("robot state: hand '{hand}' holds '{name}', which is not a movable body of the scenario ({known})")]
-    UnknownObject {
-        /// The hand.
-        hand: String,
-        /// The name in the state.
-        name: String,
-        /// The movable bodies, comma-separated.
-        known: String,
-    },
-
     /// A robot state of another robot than the scenario's robot base.
     #[error("robot state of robot '{got}', but the scenario's robot is '{expected}'")]
     WrongRobot {
@@ -90,6 +79,10 @@ pub enum Error {
         /// The channels asked for, comma-separated.
         channels: String,
     },
+
+    /// The key options: no key and no `--insecure`, or a key file that cannot be read.
+    #[error(transparent)]
+    Key(#[from] auth::Error),
 
     /// From LCM: opening, publishing, subscribing, or reading a log file.
     #[error(transparent)]

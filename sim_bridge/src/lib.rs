@@ -4,9 +4,11 @@
 //!   [`scene::Scene`]): robot states move the robot; a body the hands hold moves with them by
 //!   the stack's one rule, [`scene::object_follow::FollowedObject`] (it keeps its pose
 //!   relative to the palm of the first hand that took it, and passes to the next holder when
-//!   that hand lets go); a released body falls straight down under gravity onto the first
-//!   resting body below it (table top, the trash can's floor) or the floor at z = 0. Frames
-//!   carry seeded Gaussian noise on the positions and seeded dropped frames.
+//!   that hand lets go); only target objects can be held (a claimed hold of an unknown name
+//!   or of a fixed body is refused and reported, and the rest of the state applies); a
+//!   released body falls straight down under gravity onto the first resting body below it
+//!   (table top, the trash can's floor) or the floor at z = 0. Frames carry seeded Gaussian
+//!   noise on the positions and seeded dropped frames.
 //! - [`fall`]: how far a body can fall (a shape cast straight down; ray casts as fallback).
 //! - [`replay`]: when each event of a recording is sent again, for a speed factor and looping.
 //!
@@ -15,7 +17,8 @@
 //!
 //! ```text
 //! sim_bridge play SCENARIO [--rate 100] [--noise 0.0] [--drop 0.0] [--seed 0] [--duration S]
-//! sim_bridge replay LOG [--speed 1.0] [--loop] [--channel MOCAP_SCENE]
+//!                          [--key-file FILE | --insecure]
+//! sim_bridge replay LOG [--speed 1.0] [--loop] [--channel MOCAP_SCENE] [--key-file FILE | --insecure]
 //! ```
 //!
 //! ```

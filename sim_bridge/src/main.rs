@@ -3,8 +3,9 @@
 //! ```text
 //! sim_bridge play SCENARIO [--rate 100] [--noise 0.0] [--drop 0.0] [--seed 0]
 //!                          [--instant-fall] [--duration SECONDS] [--lcm-url URL]
+//!                          [--key-file FILE | --insecure] [--auth-window SECONDS]
 //! sim_bridge replay LOG [--speed 1.0] [--loop] [--channel MOCAP_SCENE]... [--raw]
-//!                       [--lcm-url URL]
+//!                       [--lcm-url URL] [--key-file FILE | --insecure]
 //! ```
 //!
 //! `play` publishes `MOCAP_SCENE` frames of the scenario at the rate (frame `k` at
@@ -12,14 +13,24 @@
 //! more than 0.5 s behind they are skipped) and applies every `ROBOT_STATE` as it arrives:
 //! held objects follow the palm, released ones fall. A robot state that does not decode or
 //! cannot be applied is counted, logged and ignored; a summary of the counts is printed when
-//! `--duration` ends the run. `replay` sends the events of an `lcm-logger` log again with their
-//! recorded spacing (divided by the speed), restamped with the time they are sent.
+//! `--duration` ends the run. Only target objects can be carried: a state whose hand "holds" an
+//! unknown name or a fixed body is applied without that hold, and a warning names the hand, the
+//! body and why. `replay` sends the events of an `lcm-logger` log again with their recorded
+//! spacing (divided by the speed), restamped with the time they are sent.
+//!
+//! Both need the stack's key (`--key-file FILE` or `$GRASP_STACK_KEY_FILE`; docs/security.md),
+//! or `--insecure`, which they log at start. Every `MOCAP_SCENE` they send is signed as sender
+//! `sim_bridge` (`replay` vouches for what it plays: it signs each recorded frame afresh, except
+//! with `--raw`, and sends other channels' events with the tags they were recorded with).
+//! `play` checks every `ROBOT_STATE`: one that is unsigned, wrongly tagged, replayed or stale
+//! is dropped, counted (in the summary) and logged (the 1st, 2nd, 4th, 8th, … of each reason).
 
 mod messages;
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use auth::{KeyArgs, Security, Signer, Verifier};
 use clap::{Parser, Subcommand};
 use crossbeam_channel::RecvTimeoutError;
 use lcm::Message;
@@ -67,6 +78,12 @@ enum Command {
         /// LCM URL (default: $LCM_DEFAULT_URL, then LCM's default).
         #[arg(long)]
         lcm_url: Option<String>,
+        /// A robot state whose authentication time is further than this from the sim
+        /// bridge's clock is refused as stale, seconds.
+        #[arg(long, value_name = "SECONDS", default_value_t = auth::DEFAULT_WINDOW.as_secs_f64())]
+        auth_window: f64,
+        #[command(flatten)]
+        key: KeyArgs,
     },
     /// Play the scene messages of an lcm-logger log again, as a recording.
     Replay {
@@ -81,14 +98,16 @@ enum Command {
         /// Channel to replay (repeat the option for several).
         #[arg(long = "channel", default_value = channels::MOCAP_SCENE)]
         channels: Vec<String>,
-        /// Send the recorded bytes unchanged (by default MOCAP_SCENE frames are restamped
-        /// with the time they are sent, and their sequence numbers keep increasing across
-        /// loops).
+        /// Send the recorded bytes unchanged, with the tags they were recorded with (by
+        /// default MOCAP_SCENE frames are restamped with the time they are sent and signed
+        /// afresh, and their sequence numbers keep increasing across loops).
         #[arg(long)]
         raw: bool,
         /// LCM URL (default: $LCM_DEFAULT_URL, then LCM's default).
         #[arg(long)]
         lcm_url: Option<String>,
+        #[command(flatten)]
+        key: KeyArgs,
     },
 }
 
@@ -105,6 +124,8 @@ fn main() {
             instant_fall,
             duration,
             lcm_url,
+            auth_window,
+            key,
         } => play(&PlayArgs {
             scenario,
             rate,
@@ -120,6 +141,8 @@ fn main() {
             },
             duration,
             lcm_url,
+            auth_window,
+            key,
         }),
         Command::Replay {
             log,
@@ -128,6 +151,7 @@ fn main() {
             channels,
             raw,
             lcm_url,
+            key,
         } => replay(&ReplayArgs {
             log,
             speed,
@@ -135,6 +159,7 @@ fn main() {
             channels,
             raw,
             lcm_url,
+            key,
         }),
     };
     if let Err(e) = result {
@@ -156,6 +181,30 @@ fn worth_logging(count: u64) -> bool {
     count <= 10 || count.is_multiple_of(100)
 }
 
+/// The sender name of the sim bridge's scene frames.
+const SENDER: &str = "sim_bridge";
+
+/// The key options resolved, and a warning at start when there is no key.
+fn security(key: &KeyArgs) -> Result<Security> {
+    let security = key.security()?;
+    if security.is_insecure() {
+        tracing::warn!(
+            "running without a key (--insecure): scene frames are not signed and robot states \
+             are not checked"
+        );
+    }
+    Ok(security)
+}
+
+/// ", INSECURE (no key)" for the start-up line of a process run `--insecure`.
+fn insecure_text(security: &Security) -> &'static str {
+    if security.is_insecure() {
+        ", INSECURE (no key)"
+    } else {
+        ""
+    }
+}
+
 /// How far behind its schedule (s) `play` sends the missed frames late rather than skipping
 /// them.
 const MAX_CATCH_UP_S: f64 = 0.5;
@@ -167,6 +216,8 @@ struct PlayArgs {
     fall: FallModel,
     duration: Option<f64>,
     lcm_url: Option<String>,
+    auth_window: f64,
+    key: KeyArgs,
 }
 
 #[derive(Default, Debug)]
@@ -176,6 +227,7 @@ struct PlayStats {
     late: u64,
     states: u64,
     bad_states: u64,
+    attaches_refused: u64,
     publish_errors: u64,
 }
 
@@ -191,6 +243,10 @@ fn log_events(events: &[WorldEvent]) {
             WorldEvent::Released { object, hand } => {
                 tracing::info!("{object} released by hand {hand}; falling")
             }
+            WorldEvent::AttachRefused { hand, object, why } => tracing::warn!(
+                "refusing the attach of '{object}' to hand {hand}: {why}; only target objects \
+                 of the scene can be carried (the rest of the robot state applies)"
+            ),
             WorldEvent::Landed { object, on, z } => tracing::info!(
                 "{object} came to rest on {} (z = {z:.4} m)",
                 on.as_deref().unwrap_or("the floor")
@@ -199,12 +255,36 @@ fn log_events(events: &[WorldEvent]) {
     }
 }
 
+/// Whether a received robot state is authentic; a refused one is counted by the verifier and
+/// logged, the first of each reason and then at powers of two.
+fn authentic(verifier: &mut Verifier, r: &lcm::Received<RobotState>) -> bool {
+    let Err(refusal) = verifier.check(&r.channel, &r.msg, r.recv_utime) else {
+        return true;
+    };
+    let reason = refusal.reason();
+    let n = verifier
+        .counts()
+        .list()
+        .into_iter()
+        .find_map(|(k, n)| (k == reason).then_some(n))
+        .unwrap_or(0);
+    if n > 0 && (n as u64).is_power_of_two() {
+        tracing::warn!(
+            "refused: {} ({n} refused as {reason} so far; logged at powers of two)",
+            refusal.describe(&r.channel)
+        );
+    }
+    false
+}
+
 fn handle_state(
     world: &mut SimWorld,
     item: std::result::Result<lcm::Received<RobotState>, lcm::DecodeFailure>,
+    verifier: &mut Verifier,
     stats: &mut PlayStats,
 ) {
     let outcome = match item {
+        Ok(r) if !authentic(verifier, &r) => return,
         Ok(r) => world
             .apply_robot_state(&messages::state_input(&r.msg))
             .map_err(|e| e.to_string()),
@@ -213,6 +293,10 @@ fn handle_state(
     match outcome {
         Ok(events) => {
             stats.states += 1;
+            stats.attaches_refused += events
+                .iter()
+                .filter(|e| matches!(e, WorldEvent::AttachRefused { .. }))
+                .count() as u64;
             log_events(&events);
         }
         Err(reason) => {
@@ -241,6 +325,12 @@ fn play(args: &PlayArgs) -> Result<()> {
             )));
         }
     }
+    let window = args.auth_window;
+    if !(window.is_finite() && window > 0.0) {
+        return Err(Error::InvalidOption(format!(
+            "--auth-window must be a positive number of seconds (got {window})"
+        )));
+    }
     let mocap = Mocap::new(args.mocap)?;
     let mut world = SimWorld::from_scene_file(
         &args.scenario,
@@ -249,17 +339,21 @@ fn play(args: &PlayArgs) -> Result<()> {
             ..Default::default()
         },
     )?;
+    let security = security(&args.key)?;
+    let mut verifier = Verifier::new(&security, Duration::from_secs_f64(window));
+    let mut signer = Signer::new(&security, SENDER);
     let lcm = lcm::Lcm::new(args.lcm_url.as_deref())?;
     let sub = lcm.subscribe::<RobotState>(channels::ROBOT_STATE)?;
     let handler = lcm.spawn_handler(Duration::from_millis(50));
     eprintln!(
-        "sim_bridge: playing {} at {rate} Hz ({} bodies, noise {} m, drop {}, seed {}, on {})",
+        "sim_bridge: playing {} at {rate} Hz ({} bodies, noise {} m, drop {}, seed {}, on {}{})",
         args.scenario.display(),
         world.bodies().len(),
         args.mocap.noise_std,
         args.mocap.drop_probability,
         args.mocap.seed,
-        url_text(&lcm)
+        url_text(&lcm),
+        insecure_text(&security)
     );
 
     let mut stats = PlayStats::default();
@@ -279,7 +373,7 @@ fn play(args: &PlayArgs) -> Result<()> {
         loop {
             match sub.receiver().recv_deadline(deadline) {
                 Ok(item) => {
-                    handle_state(&mut world, item, &mut stats);
+                    handle_state(&mut world, item, &mut verifier, &mut stats);
                     if Instant::now() >= deadline {
                         break;
                     }
@@ -299,7 +393,8 @@ fn play(args: &PlayArgs) -> Result<()> {
         log_events(&world.step(dt)?);
         match mocap.capture(&world, k) {
             Some(frame) => {
-                let msg = messages::scene_message(&frame, lcm::utime_now());
+                let mut msg = messages::scene_message(&frame, lcm::utime_now());
+                signer.sign(channels::MOCAP_SCENE, &mut msg);
                 match lcm.publish(channels::MOCAP_SCENE, &msg) {
                     Ok(()) => stats.published += 1,
                     Err(e) => {
@@ -324,9 +419,23 @@ fn play(args: &PlayArgs) -> Result<()> {
             k = due;
         }
     }
+    let refused = verifier.counts();
     eprintln!(
-        "sim_bridge: {} frames published, {} dropped, {} skipped late, {} publish errors; {} robot states applied, {} bad",
-        stats.published, stats.dropped, stats.late, stats.publish_errors, stats.states, stats.bad_states
+        "sim_bridge: {} frames published, {} dropped, {} skipped late, {} publish errors; {} robot states applied, {} bad, {} refused ({}); {} attaches refused",
+        stats.published,
+        stats.dropped,
+        stats.late,
+        stats.publish_errors,
+        stats.states,
+        stats.bad_states,
+        refused.total(),
+        refused
+            .list()
+            .iter()
+            .map(|(reason, n)| format!("{reason} {n}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        stats.attaches_refused
     );
     handler.stop()?;
     Ok(())
@@ -346,11 +455,12 @@ struct ReplayArgs {
     channels: Vec<String>,
     raw: bool,
     lcm_url: Option<String>,
+    key: KeyArgs,
 }
 
 /// An event to send again.
 enum Payload {
-    /// A scene frame, restamped when sent.
+    /// A scene frame, restamped and signed when sent.
     Scene(MocapScene),
     /// Bytes sent as they were recorded.
     Raw(Vec<u8>),
@@ -422,16 +532,19 @@ fn replay(args: &ReplayArgs) -> Result<()> {
     });
     let (first_seq, last_seq) =
         seqs.fold((i64::MAX, i64::MIN), |(lo, hi), s| (lo.min(s), hi.max(s)));
+    let security = security(&args.key)?;
+    let mut signer = Signer::new(&security, SENDER);
     let lcm = lcm::Lcm::new(args.lcm_url.as_deref())?;
     eprintln!(
-        "sim_bridge: replaying {} ({} events on {}, {:.3} s) at speed {}{}, on {}",
+        "sim_bridge: replaying {} ({} events on {}, {:.3} s) at speed {}{}, on {}{}",
         args.log.display(),
         events.len(),
         args.channels.join(", "),
         schedule.span().as_secs_f64(),
         args.speed,
         if args.looping { ", looping" } else { "" },
-        url_text(&lcm)
+        url_text(&lcm),
+        insecure_text(&security)
     );
     let start = Instant::now();
     let (mut sent, mut errors) = (0u64, 0u64);
@@ -443,6 +556,7 @@ fn replay(args: &ReplayArgs) -> Result<()> {
                 let mut m = m.clone();
                 m.utime = lcm::utime_now();
                 m.seq = looped_seq(m.seq, s.pass, first_seq, last_seq);
+                signer.sign(&e.channel, &mut m);
                 lcm.publish(&e.channel, &m)
             }
             Payload::Raw(data) => lcm.publish_raw(&e.channel, data),

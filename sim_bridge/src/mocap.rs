@@ -4,7 +4,9 @@
 //! ([`SimWorld::apply_robot_state`]) move the robot's joints, and the bodies the hands hold move
 //! with them by the stack's one held-object rule, [`FollowedObject`]: a body keeps the pose it
 //! had relative to the palm of the first hand that took it; when that hand lets go, it passes
-//! to the next holder where it is. A body no hand holds any longer falls straight down
+//! to the next holder where it is. Only target objects can be held: a state that says a hand
+//! holds an unknown name or a fixed body is applied without that hold
+//! ([`WorldEvent::AttachRefused`]). A body no hand holds any longer falls straight down
 //! ([`SimWorld::step`], [`FallModel`]) onto the first resting body below it, or the floor
 //! ([`crate::fall`]). [`Mocap`] turns the world into numbered frames, with seeded Gaussian
 //! noise on the positions and seeded dropped frames.
@@ -164,6 +166,18 @@ pub enum WorldEvent {
         /// The hand.
         hand: String,
     },
+    /// A robot state said a hand holds something that cannot be carried (a name the
+    /// scenario does not have, or a body that is not a target object); the world refused it
+    /// and the body, if any, stays where it is. Reported when the claim starts, not again
+    /// while the following states repeat it.
+    AttachRefused {
+        /// The hand (the robot's name for it).
+        hand: String,
+        /// The name the state gave.
+        object: String,
+        /// Why it cannot be carried.
+        why: AttachRefusal,
+    },
     /// A falling body came to rest.
     Landed {
         /// The body.
@@ -173,6 +187,30 @@ pub enum WorldEvent {
         /// The height (m) of the body's frame.
         z: f64,
     },
+}
+
+/// Why a hold was refused ([`WorldEvent::AttachRefused`]): only a target object of the
+/// scenario can be carried.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AttachRefusal {
+    /// The scenario has no body of that name.
+    NoSuchBody,
+    /// The body is fixed: a table, an obstacle, a container or the robot base.
+    Fixed(BodyKind),
+}
+
+impl std::fmt::Display for AttachRefusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            AttachRefusal::NoSuchBody => "no such body",
+            AttachRefusal::Fixed(BodyKind::Table) => "a table is fixed",
+            AttachRefusal::Fixed(BodyKind::Obstacle) => "an obstacle is fixed",
+            AttachRefusal::Fixed(BodyKind::Container) => "a container is fixed",
+            AttachRefusal::Fixed(BodyKind::RobotBase) => "the robot base is fixed",
+            // A target object is never refused; named for completeness.
+            AttachRefusal::Fixed(BodyKind::TargetObject) => "a target object",
+        })
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -188,6 +226,8 @@ pub struct SimWorld {
     bodies: Vec<WorldBody>,
     robot: Option<RobotInWorld>,
     options: WorldOptions,
+    /// (hand, name) of the holds the last robot state claimed and the world refused.
+    refused: Vec<(String, String)>,
 }
 
 fn check_options(options: &WorldOptions) -> Result<()> {
@@ -246,6 +286,7 @@ impl SimWorld {
             bodies,
             robot,
             options,
+            refused: Vec::new(),
         })
     }
 
@@ -323,8 +364,11 @@ impl SimWorld {
     }
 
     /// Applies a robot state: new joint positions, bodies taken, handed over or released.
-    /// A state that cannot be applied (unknown joint or hand, NaN, a body that does not exist,
-    /// another robot) is an error and changes nothing.
+    /// A state that cannot be applied (unknown joint or hand, NaN, mismatched arrays, another
+    /// robot) is an error and changes nothing. Only target objects can be carried: a hand said
+    /// to hold a name the scenario does not have, or a fixed body (table, obstacle, container,
+    /// robot base), holds nothing — the rest of the state applies, the body stays where it is,
+    /// and [`WorldEvent::AttachRefused`] reports it when the claim starts.
     pub fn apply_robot_state(&mut self, state: &RobotStateInput) -> Result<Vec<WorldEvent>> {
         let r = self.robot.as_ref().ok_or(Error::NoRobot)?;
         if !state.robot.is_empty() && state.robot != r.robot.name() {
@@ -363,29 +407,25 @@ impl SimWorld {
             }
             q[d] = v;
         }
-        // (hand, body index) for every hand that holds something, in the state's order.
+        // (hand, body index) for every hand that holds something, in the state's order; a
+        // hold of anything but a target object of the scenario is refused (the rest of the
+        // state applies), and reported once while the state keeps claiming it.
         let mut holds: Vec<(String, usize)> = Vec::new();
+        let mut refused: Vec<(String, String, AttachRefusal)> = Vec::new();
         for (hand, held) in state.hand_names.iter().zip(&state.held_objects) {
             let hand = hand_name(&r.robot, hand)?;
             if held.is_empty() {
                 continue;
             }
-            let i = self
-                .bodies
-                .iter()
-                .position(|b| b.name == *held && b.shape.is_some())
-                .ok_or_else(|| Error::UnknownObject {
-                    hand: hand.clone(),
-                    name: held.clone(),
-                    known: self
-                        .bodies
-                        .iter()
-                        .filter(|b| b.shape.is_some())
-                        .map(|b| b.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                })?;
-            holds.push((hand, i));
+            match self.bodies.iter().position(|b| b.name == *held) {
+                Some(i) if self.bodies[i].kind == BodyKind::TargetObject => holds.push((hand, i)),
+                Some(i) => refused.push((
+                    hand,
+                    held.clone(),
+                    AttachRefusal::Fixed(self.bodies[i].kind),
+                )),
+                None => refused.push((hand, held.clone(), AttachRefusal::NoSuchBody)),
+            }
         }
         let mut palms = HashMap::new();
         for h in &r.robot.hands {
@@ -396,9 +436,19 @@ impl SimWorld {
         if let Some(r) = self.robot.as_mut() {
             r.q = q;
         }
+        let mut events = Vec::new();
+        for (hand, object, why) in &refused {
+            if !self.refused.iter().any(|(h, o)| h == hand && o == object) {
+                events.push(WorldEvent::AttachRefused {
+                    hand: hand.clone(),
+                    object: object.clone(),
+                    why: *why,
+                });
+            }
+        }
+        self.refused = refused.into_iter().map(|(h, o, _)| (h, o)).collect();
         // Every hand's palm is in `palms`: the held-object rule's look-ups cannot fail.
         let palm = |hand: &str| Ok::<Pose, Infallible>(palms[hand]);
-        let mut events = Vec::new();
         for (i, b) in self.bodies.iter_mut().enumerate() {
             let hands: Vec<&str> = holds
                 .iter()

@@ -9,6 +9,10 @@ Usage:
       {"json": <fields>, "hex": <Python's own encoding>} or {"error": "…"}
   lcm_python_peer.py TYPES_DIR publish URL CHANNEL TYPE HEX COUNT
       decode HEX with the Python class, re-encode it and publish it COUNT times (PyPI lcm)
+  lcm_python_peer.py TYPES_DIR publish-signed URL CHANNEL TYPE HEX COUNT KEY_FILE SENDER
+      decode HEX (a type with an `auth` field) with the Python class, sign it for CHANNEL with
+      the key file as SENDER (lcm_auth.py, beside this file) and publish it COUNT times, signed
+      afresh each time (PyPI lcm)
   lcm_python_peer.py TYPES_DIR publish-raw URL CHANNEL HEX
       publish HEX as it is (PyPI lcm), e.g. a message of a type nobody knows
   lcm_python_peer.py TYPES_DIR subscribe URL CHANNEL COUNT TIMEOUT
@@ -74,6 +78,16 @@ def main():
         lc = lcm.LCM(url)
         for _ in range(int(count)):
             lc.publish(channel, data)
+    elif cmd == "publish-signed":
+        import lcm
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import lcm_auth
+        url, channel, tname, hexdata, count, key_file, sender = sys.argv[3:10]
+        msg = types[tname].decode(bytes.fromhex(hexdata))
+        key = lcm_auth.read_key(key_file)
+        lc = lcm.LCM(url)
+        for _ in range(int(count)):
+            lc.publish(channel, lcm_auth.sign(msg, channel, key, sender))
     elif cmd == "publish-raw":
         import lcm
         url, channel, hexdata = sys.argv[3:6]

@@ -11,6 +11,11 @@ seconds (or --count rounds), then exits. Field values are fixed (only utime and 
 change), so that a test can check what a receiver decoded: `--describe` prints every
 channel's type and message (utime and seq 0) as JSON and exits.
 
+The messages with an `auth` field (MOCAP_SCENE, ROBOT_STATE, TASK_REQUEST, PLAN) go out
+unsigned (empty sender, counter 0, utime 0, a zero tag: what --describe prints), unless
+--key-file names the stack's key (`lcmtool keygen`): then each is signed afresh with it
+(tests/peers/lcm_auth.py, as sender --sender), and only `auth` changes from round to round.
+
 Channels and types (docs/lcm-spy.md):
     MOCAP_SCENE      grasp.mocap_scene_t   (nests body_t, pose_t)
     ROBOT_STATE      grasp.robot_state_t   (nests pose_t)
@@ -37,7 +42,13 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import lcm_auth  # noqa: E402  (beside this file)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+# The channels whose messages carry `auth` (signed with --key-file, else unsigned).
+SIGNED_CHANNELS = ("MOCAP_SCENE", "ROBOT_STATE", "TASK_REQUEST", "PLAN")
 
 UNKNOWN_CHANNEL = "SPY_UNKNOWN_TYPE"
 UNKNOWN_PAYLOAD = struct.pack(">Q", 0x0123456789ABCDEF) + b"not a grasp message"
@@ -186,7 +197,7 @@ def samples(grasp, utime, seq):
     es.jitter_p99_us = 85.5
     es.reason = ""
 
-    return [
+    out = [
         ("MOCAP_SCENE", scene),
         ("ROBOT_STATE", state),
         ("TASK_REQUEST", task),
@@ -194,12 +205,19 @@ def samples(grasp, utime, seq):
         ("PLANNER_STATUS", ps),
         ("EXECUTOR_STATUS", es),
     ]
+    # lcm-gen -p leaves the tag b"", which encodes 32 bytes short: make it an unsigned auth.
+    for channel, msg in out:
+        if channel in SIGNED_CHANNELS:
+            lcm_auth.unsigned(msg)
+    return out
 
 
 def to_json(v):
     """A message as plain JSON: fields by name (from __slots__), lists, numbers, strings."""
     if isinstance(v, (list, tuple)):
         return [to_json(x) for x in v]
+    if isinstance(v, (bytes, bytearray)):
+        return list(v)
     if hasattr(v, "__slots__"):
         return {name: to_json(getattr(v, name)) for name in v.__slots__}
     return v
@@ -224,7 +242,11 @@ def main():
     ap.add_argument("--unknown", action="store_true",
                     help=f"also publish undecodable bytes on {UNKNOWN_CHANNEL}")
     ap.add_argument("--describe", action="store_true", help="print channels and types, exit")
+    ap.add_argument("--key-file", help="sign the messages with auth with this key (default: "
+                    "unsigned; $GRASP_STACK_KEY_FILE is not read)")
+    ap.add_argument("--sender", default="publish_samples", help="the sender name when signing")
     args = ap.parse_args()
+    key = lcm_auth.read_key(args.key_file) if args.key_file else None
 
     grasp = load_types(args.types_dir)
     if args.describe:
@@ -249,7 +271,10 @@ def main():
             break
         utime = int(time.time() * 1e6)
         for channel, msg in samples(grasp, utime, seq):
-            lc.publish(channel, msg.encode())
+            if key is not None and channel in SIGNED_CHANNELS:
+                lc.publish(channel, lcm_auth.sign(msg, channel, key, args.sender))
+            else:
+                lc.publish(channel, msg.encode())
         if args.unknown:
             lc.publish(UNKNOWN_CHANNEL, UNKNOWN_PAYLOAD)
         seq += 1

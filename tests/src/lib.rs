@@ -4,12 +4,15 @@
 //! processes that are killed when a test ends.
 //!
 //! Every LCM exchange of the test suite runs inside a namespace made here, so that no
-//! multicast leaves the machine (see `docs/architecture.md`).
+//! multicast leaves the machine (see `docs/architecture.md`), and authenticated: every process
+//! started there gets the test binary's key ([`test_key_file`], through
+//! `$GRASP_STACK_KEY_FILE`), and Rust peers sign with it ([`signed`], [`test_signer`]).
 
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, OnceLock};
 
 /// Whether the process runs as root (effective user id 0, from /proc/self/status): tests that
 /// make network or mount namespaces need it.
@@ -50,6 +53,74 @@ pub fn workspace_root() -> PathBuf {
 
 /// The `udpm` URL the tests use inside a namespace (loopback multicast, ttl 0).
 pub const TEST_LCM_URL: &str = "udpm://239.255.76.67:7667?ttl=0";
+
+/// The directory of the test binary's key, removed when the process exits.
+static KEY_DIR: OnceLock<PathBuf> = OnceLock::new();
+
+extern "C" fn remove_key_dir() {
+    if let Some(dir) = KEY_DIR.get() {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+/// The stack's key for this test binary: a fresh random key (`auth::Key::generate`) written,
+/// mode 0600, into a temporary directory the first time it is asked for, and removed when the
+/// process exits. Every command of [`Netns::command`] gets it as `$GRASP_STACK_KEY_FILE`.
+pub fn test_key_file() -> PathBuf {
+    // A peer (this test binary run again inside a namespace) uses the key it was given.
+    if let Some(inherited) = std::env::var_os(auth::KEY_ENV).filter(|v| !v.is_empty()) {
+        return PathBuf::from(inherited);
+    }
+    KEY_DIR
+        .get_or_init(|| {
+            let dir = tempfile::Builder::new()
+                .prefix("grasp-test-key-")
+                .tempdir()
+                .expect("a temporary directory for the test key")
+                .keep();
+            auth::Key::generate()
+                .and_then(|k| k.write_new(&dir.join("stack.key")))
+                .unwrap_or_else(|e| panic!("the test key: {e}"));
+            // SAFETY: registers a function without arguments that only removes a directory.
+            unsafe {
+                libc::atexit(remove_key_dir);
+            }
+            dir
+        })
+        .join("stack.key")
+}
+
+/// The `$XDG_STATE_HOME` of the processes of the namespace `netns`: a directory beside the
+/// test key, removed with it.
+fn state_home(netns: &str) -> PathBuf {
+    let key = test_key_file();
+    key.parent()
+        .unwrap_or(std::path::Path::new("/tmp"))
+        .join(format!("state-{netns}"))
+}
+
+/// The test binary's key ([`test_key_file`]) as the processes use it.
+pub fn test_security() -> auth::Security {
+    auth::Security::Keyed(auth::Key::read(&test_key_file()).expect("the test key reads back"))
+}
+
+/// A signer with the test key that signs as `sender`.
+pub fn test_signer(sender: &str) -> auth::Signer {
+    auth::Signer::new(&test_security(), sender)
+}
+
+/// `msg` signed for `channel` with the test key (as sender `test`, one counter per channel
+/// for the whole test binary), encoded: bytes to publish at once (a receiver refuses them as
+/// stale after 2 s, and as replayed when sent twice).
+pub fn signed<M: auth::Signed>(channel: &str, msg: &M) -> Vec<u8> {
+    static SIGNER: Mutex<Option<auth::Signer>> = Mutex::new(None);
+    let mut msg = msg.clone();
+    let mut signer = SIGNER.lock().unwrap_or_else(|e| e.into_inner());
+    signer
+        .get_or_insert_with(|| test_signer("test"))
+        .sign(channel, &mut msg);
+    msg.encode().expect("a signed message encodes")
+}
 
 /// A private network namespace whose loopback carries multicast, deleted on drop.
 #[derive(Debug)]
@@ -104,10 +175,22 @@ impl Netns {
         )
     }
 
-    /// A command that runs `program` inside the namespace.
+    /// A command that runs `program` inside the namespace, with the test key
+    /// ([`test_key_file`]) in `$GRASP_STACK_KEY_FILE` (remove it for a process that must run
+    /// without a key).
     pub fn command(&self, program: impl AsRef<std::ffi::OsStr>) -> Command {
         let mut cmd = Command::new("ip");
-        cmd.args(["netns", "exec", &self.name]).arg(program);
+        cmd.args(["netns", "exec", &self.name])
+            .arg(program)
+            .env(auth::KEY_ENV, test_key_file())
+            // The executor keeps its state file under $XDG_STATE_HOME: one per namespace, so
+            // that tests running at once do not restart from each other's robot.
+            .env("XDG_STATE_HOME", state_home(&self.name))
+            // This virtual machine takes its CPUs away for up to ~100 ms at times: an executor
+            // under test holds in FAULT only after 100 periods (200 ms) late, not the default
+            // 5. It never jumps either way (a tick advances one period at most), and the
+            // stall test pauses it for 2 s.
+            .env("EXECUTOR_LATE_MARGIN", "100");
         cmd
     }
 }

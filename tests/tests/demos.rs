@@ -1,7 +1,10 @@
 //! The demos end to end, as a user runs them (`scripts/demo trash-can` and `scripts/demo
 //! regrasp`, both shipped scenarios of each), with the binaries of this build: the three
 //! processes over udpm in a private network namespace, judged from the recorded log decoded
-//! by `lcmtool log2json` and checked by `planner check-plans` (the log's properties).
+//! by `lcmtool log2json` and checked by `planner check-plans` (the log's properties). The demo
+//! runs authenticated with a fresh key of its own: every task request, plan, scene frame and
+//! robot state in the log is signed, by `lcmtool`, the planner, the sim bridge and the
+//! executor, and neither the planner nor the executor refused anything.
 
 use std::process::Command;
 
@@ -38,11 +41,58 @@ fn run_demo(demo: &str, scenario: &str) -> Vec<Value> {
     let log = out.path().join("log.jsonl");
     let checked = check_log(&log);
     assert!(checked.contains("check-plans: 0 problems"), "{checked}");
-    std::fs::read_to_string(&log)
+    assert!(
+        out.path().join("key").exists(),
+        "the demo made no key in its --out directory"
+    );
+    let log: Vec<Value> = std::fs::read_to_string(&log)
         .unwrap()
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
-        .collect()
+        .collect();
+    assert_authenticated(&log);
+    log
+}
+
+/// Every message with `auth` in the log is signed (a tag that is not all zeros) by the process
+/// that publishes that channel, and the last statuses report no refusal and no --insecure.
+fn assert_authenticated(log: &[Value]) {
+    for (channel, sender) in [
+        ("TASK_REQUEST", "lcmtool"),
+        ("PLAN", "planner"),
+        ("MOCAP_SCENE", "sim_bridge"),
+        ("ROBOT_STATE", "executor"),
+    ] {
+        let msgs: Vec<&Value> = log
+            .iter()
+            .filter(|e| e["channel"] == channel && e.get("msg").is_some())
+            .map(|e| &e["msg"])
+            .collect();
+        assert!(!msgs.is_empty(), "no {channel} in the log");
+        for m in msgs {
+            let auth = &m["auth"];
+            assert_eq!(auth["sender"], sender, "{channel}: {auth}");
+            assert!(
+                auth["tag"].as_array().unwrap().iter().any(|b| b != 0),
+                "{channel} unsigned: {auth}"
+            );
+        }
+    }
+    for channel in ["PLANNER_STATUS", "EXECUTOR_STATUS"] {
+        let last = log
+            .iter()
+            .rev()
+            .find(|e| e["channel"] == channel && e.get("msg").is_some())
+            .unwrap_or_else(|| panic!("no {channel} in the log"));
+        let m = &last["msg"];
+        assert_eq!(m["insecure"], false, "{channel}: {m}");
+        let counts = m["refused_counts"].as_array().unwrap();
+        assert!(
+            counts.iter().all(|n| n == 0),
+            "{channel} refused: {:?} {counts:?}",
+            m["refused_reasons"]
+        );
+    }
 }
 
 /// A body's position and (w, x, y, z) orientation in the last scene frame of the log.

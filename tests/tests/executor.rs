@@ -13,12 +13,14 @@ use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
 use integration_tests::{
-    built_bin, check_motion, command_ok, lines_of, wait_for_line, KillOnDrop, LogRecorder, Netns,
-    Ran, TEST_LCM_URL,
+    built_bin, check_motion, command_ok, lines_of, signed, wait_for_line, KillOnDrop, LogRecorder,
+    Netns, Ran, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::channels;
-use lcmtypes::grasp::{ExecutorStatus, JointTrajectory, Plan, PlanStep, RobotState, StopRequest};
+use lcmtypes::grasp::{
+    ExecutorStatus, JointTrajectory, Plan, PlanStep, ResetRequest, RobotState, StopRequest,
+};
 
 const PEER_ENV: &str = "EXECUTOR_TEST_PEER";
 
@@ -29,10 +31,27 @@ struct Executor {
     ns: Netns,
     child: KillOnDrop,
     stderr: Receiver<String>,
+    _scene: KillOnDrop,
 }
 
+/// An executor in a new namespace, with the trash-can scene played beside it (the executor
+/// checks every plan against the latest scene and refuses plans without one).
 fn start_executor(tag: &str, args: &[&str]) -> Executor {
     let ns = Netns::new(tag).unwrap();
+    let scene = KillOnDrop(
+        ns.command(built_bin("sim_bridge"))
+            .current_dir(integration_tests::workspace_root())
+            .args([
+                "play",
+                "planner/scenes/trash_can.toml",
+                "--lcm-url",
+                TEST_LCM_URL,
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
     let mut child = ns
         .command(built_bin("executor"))
         .args(["serve", "--lcm-url", TEST_LCM_URL])
@@ -49,7 +68,12 @@ fn start_executor(tag: &str, args: &[&str]) -> Executor {
         Duration::from_secs(20),
     )
     .unwrap();
-    Executor { ns, child, stderr }
+    Executor {
+        ns,
+        child,
+        stderr,
+        _scene: scene,
+    }
 }
 
 impl Executor {
@@ -223,8 +247,26 @@ impl Peer {
         }
     }
 
+    /// Publishes `plan`, signed with the test key.
     fn publish_plan(&self, plan: &Plan) {
-        self.lcm.publish(channels::PLAN, plan).unwrap();
+        self.lcm
+            .publish_raw(channels::PLAN, &signed(channels::PLAN, plan))
+            .unwrap();
+    }
+
+    /// Publishes a signed reset, which clears a latched stop.
+    fn publish_reset(&self, reason: &str) {
+        let reset = ResetRequest {
+            utime: 1,
+            reason: reason.into(),
+            ..Default::default()
+        };
+        self.lcm
+            .publish_raw(
+                channels::EXECUTOR_RESET,
+                &signed(channels::EXECUTOR_RESET, &reset),
+            )
+            .unwrap();
     }
 }
 
@@ -276,8 +318,9 @@ fn plan(id: i64, steps: Vec<PlanStep>) -> Plan {
     }
 }
 
-/// From home (r_shoulder_pitch 0.2, r_elbow -0.6): the right arm moves in 1 s through a
-/// midpoint, the right hand closes (r_hand_joint 0 → 0.5 in 0.5 s), object1 is attached.
+/// From home (r_shoulder_pitch 0.2, r_elbow -0.6): the right arm moves back, away from the
+/// table, in 1 s through a midpoint, the right hand closes (r_hand_joint 0 → 0.5 in 0.5 s). (No attach: the hand is
+/// far from every object, and the executor allows only attaches within the hand's reach.)
 fn pick(id: i64) -> Plan {
     plan(
         id,
@@ -287,7 +330,7 @@ fn pick(id: i64) -> Plan {
                 trajectory(
                     &["r_shoulder_pitch", "r_elbow"],
                     &[0.0, 0.5, 1.0],
-                    &[&[0.2, -0.6], &[0.1, -0.75], &[0.0, -0.9]],
+                    &[&[0.2, -0.6], &[0.3, -0.45], &[0.4, -0.3]],
                 ),
             ),
             PlanStep {
@@ -295,13 +338,6 @@ fn pick(id: i64) -> Plan {
                 label: "close hand".into(),
                 trajectory: trajectory(&["r_hand_joint"], &[0.0, 0.5], &[&[0.0], &[0.5]]),
                 hand: "right".into(),
-                ..Default::default()
-            },
-            PlanStep {
-                step: PlanStep::STEP_ATTACH,
-                label: "attach".into(),
-                hand: "right".into(),
-                object: "object1".into(),
                 ..Default::default()
             },
         ],
@@ -383,7 +419,7 @@ fn peer_valid_plan() {
     let st = peer.status_until("executing plan 11", WAIT, |s| {
         s.state == ExecutorStatus::STATE_EXECUTING && s.plan_id == 11
     });
-    assert_eq!((st.task_id, st.num_steps, st.plans_accepted), (111, 3, 1));
+    assert_eq!((st.task_id, st.num_steps, st.plans_accepted), (111, 2, 1));
     let s = peer.fresh_state();
     assert_eq!(s.mode, RobotState::MODE_EXECUTING);
     assert_eq!((s.plan_id, s.task_id), (11, 111));
@@ -395,12 +431,12 @@ fn peer_valid_plan() {
     assert_eq!(st.reason, "");
     let s = peer.fresh_state();
     assert_eq!(s.mode, RobotState::MODE_HOLDING);
-    assert_eq!(joint(&s, "r_shoulder_pitch"), 0.0);
-    assert_eq!(joint(&s, "r_elbow"), -0.9);
+    assert_eq!(joint(&s, "r_shoulder_pitch"), 0.4);
+    assert_eq!(joint(&s, "r_elbow"), -0.3);
     assert_eq!(joint(&s, "r_hand_joint"), 0.5);
     assert_eq!(joint(&s, "l_elbow"), -0.6);
     assert!(s.velocities.iter().all(|&v| v == 0.0));
-    assert_eq!(held_by(&s, "right"), "object1");
+    assert_eq!(held_by(&s, "right"), "");
     assert_eq!(held_by(&s, "left"), "");
 }
 
@@ -529,7 +565,9 @@ fn peer_garbage() {
     bad(6);
     assert_eq!(peer.fresh_state().mode, RobotState::MODE_STOPPED);
 
-    // Still serving: a valid plan runs to the end.
+    // Still serving: after a signed reset (the stop latched), a valid plan runs to the end.
+    peer.publish_reset("garbage test");
+    peer.status_until("reset", WAIT, |s| s.state == ExecutorStatus::STATE_IDLE);
     peer.publish_plan(&pick(31));
     let st = peer.status_until("done", WAIT, |s| {
         s.state == ExecutorStatus::STATE_DONE && s.plan_id == 31
@@ -544,12 +582,13 @@ fn peer_stop() {
         return;
     }
     let peer = Peer::new();
-    // r_elbow from -0.6 to -1.8 in 3 s (0.4 rad/s).
+    // r_shoulder_pitch from 0.2 to 1.0 in 3 s (0.27 rad/s): the arm swings back, away from
+    // the table.
     let long = plan(
         41,
         vec![motion(
             "slow",
-            trajectory(&["r_elbow"], &[0.0, 3.0], &[&[-0.6], &[-1.8]]),
+            trajectory(&["r_shoulder_pitch"], &[0.0, 3.0], &[&[0.2], &[1.0]]),
         )],
     );
     peer.publish_plan(&long);
@@ -588,17 +627,45 @@ fn peer_stop() {
     assert_eq!(a.mode, RobotState::MODE_STOPPED);
     assert_eq!(a.plan_id, 0);
     assert!(a.velocities.iter().all(|&v| v == 0.0));
-    let elbow = joint(&a, "r_elbow");
-    assert!(elbow < -0.6 && elbow > -1.8, "halted midway: {elbow}");
+    let shoulder = joint(&a, "r_shoulder_pitch");
+    assert!(
+        shoulder > 0.2 && shoulder < 1.0,
+        "halted midway: {shoulder}"
+    );
     std::thread::sleep(Duration::from_millis(300));
-    assert_eq!(joint(&peer.fresh_state(), "r_elbow"), elbow);
+    assert_eq!(joint(&peer.fresh_state(), "r_shoulder_pitch"), shoulder);
 
-    // The next plan starts from where it stopped.
+    // The stop latches: a plan is refused, and the status goes back to STOPPED.
     let back = plan(
         43,
         vec![motion(
             "back",
-            trajectory(&["r_elbow"], &[0.0, 0.5], &[&[elbow], &[-0.6]]),
+            trajectory(&["r_shoulder_pitch"], &[0.0, 1.0], &[&[shoulder], &[0.2]]),
+        )],
+    );
+    peer.publish_plan(&back);
+    let st = peer.status_until("refused while stopped", WAIT, |s| {
+        s.state == ExecutorStatus::STATE_REJECTED && s.plan_id == 43
+    });
+    assert!(
+        st.reason.starts_with("stopped (stop requested: test stop)"),
+        "{}",
+        st.reason
+    );
+    peer.status_until("stopped again", WAIT, |s| {
+        s.state == ExecutorStatus::STATE_STOPPED
+    });
+    assert_eq!(joint(&peer.fresh_state(), "r_shoulder_pitch"), shoulder);
+
+    // After a signed reset, the next plan starts from where it stopped.
+    peer.publish_reset("test resumes");
+    let st = peer.status_until("reset", WAIT, |s| s.state == ExecutorStatus::STATE_IDLE);
+    assert_eq!(st.reason, "reset: test resumes");
+    let back = plan(
+        43,
+        vec![motion(
+            "back",
+            trajectory(&["r_shoulder_pitch"], &[0.0, 1.0], &[&[shoulder], &[0.2]]),
         )],
     );
     peer.publish_plan(&back);
@@ -606,5 +673,5 @@ fn peer_stop() {
         s.state == ExecutorStatus::STATE_DONE && s.plan_id == 43
     });
     assert_eq!((st.plans_accepted, st.plans_completed), (2, 1));
-    assert_eq!(joint(&peer.fresh_state(), "r_elbow"), -0.6);
+    assert_eq!(joint(&peer.fresh_state(), "r_shoulder_pitch"), 0.2);
 }

@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::process::{Command, Stdio};
 
-use integration_tests::{built_bin, command_fails, expect_failure, run_ok, Ran};
+use integration_tests::{built_bin, command_fails, command_ok, expect_failure, run_ok, Ran};
 use lcm::Message;
 
 /// `lcmtool ARGS…`, which must succeed: its stdout.
@@ -247,5 +247,233 @@ fn log_to_json_to_log_is_byte_identical_event_numbers_included() {
     says(
         expect_failure("lcmtool json2log", child.wait_with_output().unwrap()),
         "line 1: \"event\" must be a non-negative integer",
+    );
+}
+
+/// `lcmtool ARGS…` without `$GRASP_STACK_KEY_FILE` (whatever the test's environment has).
+fn lcmtool_cmd(args: &[&str]) -> Command {
+    let mut cmd = Command::new(built_bin("lcmtool"));
+    cmd.args(args).env_remove(auth::KEY_ENV);
+    cmd
+}
+
+/// An LCM URL that writes what is published into the log `path` (liblcm's file provider): no
+/// network needed.
+fn file_url(path: &std::path::Path) -> String {
+    format!("file://{}?mode=w", path.display())
+}
+
+/// The (channel, data) of every event of an LCM log.
+fn events(path: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    lcm::log::LogReader::open(path)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (e.channel, e.data)
+        })
+        .collect()
+}
+
+#[test]
+fn keygen_writes_a_private_key_and_never_overwrites_one() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let key = dir.path().join("stack.key");
+    let ran = command_ok(&mut lcmtool_cmd(&[
+        "keygen",
+        "--out",
+        key.to_str().unwrap(),
+    ]));
+    assert!(ran.stderr.contains("mode 0600"), "{}", ran.stderr);
+    let meta = std::fs::metadata(&key).unwrap();
+    assert_eq!(meta.permissions().mode() & 0o777, 0o600);
+    let text = std::fs::read_to_string(&key).unwrap();
+    assert_eq!(text.len(), 65, "{text:?}");
+    assert!(text.trim_end().bytes().all(|b| b.is_ascii_hexdigit()));
+    auth::Key::read(&key).unwrap();
+    // Another key is another key; an existing file is left alone.
+    let other = dir.path().join("other.key");
+    command_ok(&mut lcmtool_cmd(&[
+        "keygen",
+        "--out",
+        other.to_str().unwrap(),
+    ]));
+    assert_ne!(std::fs::read_to_string(&other).unwrap(), text);
+    says(
+        command_fails(&mut lcmtool_cmd(&[
+            "keygen",
+            "--out",
+            key.to_str().unwrap(),
+        ])),
+        "already exists; refusing to overwrite it",
+    );
+    assert_eq!(std::fs::read_to_string(&key).unwrap(), text);
+    says(
+        command_fails(&mut lcmtool_cmd(&["keygen", "--out", "/nonexistent/dir/k"])),
+        "/nonexistent/dir/k",
+    );
+}
+
+#[test]
+fn pub_signs_a_type_with_auth_with_the_key_file_or_the_environment() {
+    use auth::{Key, Security, Verifier, DEFAULT_WINDOW};
+    use lcmtypes::grasp::{ResetRequest, StopRequest, TaskRequest};
+    let dir = tempfile::tempdir().unwrap();
+    let key_path = dir.path().join("stack.key");
+    let key = Key::generate().unwrap();
+    key.write_new(&key_path).unwrap();
+    let mut verifier = Verifier::new(&Security::Keyed(key), DEFAULT_WINDOW);
+
+    // --key-file, the JSON without `auth`.
+    let log = dir.path().join("a.lcmlog");
+    let ran = command_ok(&mut lcmtool_cmd(&[
+        "pub",
+        "--lcm-url",
+        &file_url(&log),
+        "--key-file",
+        key_path.to_str().unwrap(),
+        "EXECUTOR_RESET",
+        "reset_request_t",
+        r#"{"reason":"after the test"}"#,
+    ]));
+    assert!(!ran.stderr.contains("warning"), "{}", ran.stderr);
+    let ev = events(&log);
+    assert_eq!(ev.len(), 1);
+    assert_eq!(ev[0].0, "EXECUTOR_RESET");
+    let reset = ResetRequest::decode(&ev[0].1).unwrap();
+    assert_eq!(reset.reason, "after the test");
+    assert_eq!(reset.auth.sender, "lcmtool");
+    assert_eq!(
+        verifier.check("EXECUTOR_RESET", &reset, lcm::utime_now()),
+        Ok(())
+    );
+    // Signed for its channel: the same bytes on another channel are refused.
+    assert_eq!(
+        verifier
+            .check("PLAN", &reset, lcm::utime_now())
+            .unwrap_err()
+            .reason(),
+        "bad tag"
+    );
+
+    // $GRASP_STACK_KEY_FILE, another sender, and a JSON `auth` that is overwritten.
+    let log = dir.path().join("b.lcmlog");
+    command_ok(
+        lcmtool_cmd(&[
+            "pub",
+            "--lcm-url",
+            &file_url(&log),
+            "--sender",
+            "operator",
+            "TASK_REQUEST",
+            "grasp.task_request_t",
+            r#"{"task_id": 5, "task": 4, "auth": {"sender": "x", "counter": 1}}"#,
+        ])
+        .env(auth::KEY_ENV, &key_path),
+    );
+    let task = TaskRequest::decode(&events(&log)[0].1).unwrap();
+    assert_eq!((task.task_id, task.auth.sender.as_str()), (5, "operator"));
+    assert!(task.auth.counter > 1);
+    assert_eq!(
+        verifier.check("TASK_REQUEST", &task, lcm::utime_now()),
+        Ok(())
+    );
+
+    // A type without `auth` is published as it is, key or not.
+    let log = dir.path().join("c.lcmlog");
+    let ran = command_ok(
+        lcmtool_cmd(&[
+            "pub",
+            "--lcm-url",
+            &file_url(&log),
+            "EXECUTOR_STOP",
+            "stop_request_t",
+            r#"{"utime": 3, "reason": "halt"}"#,
+        ])
+        .env(auth::KEY_ENV, &key_path),
+    );
+    assert!(ran.stderr.is_empty(), "{}", ran.stderr);
+    assert_eq!(
+        events(&log)[0].1,
+        StopRequest {
+            utime: 3,
+            reason: "halt".into()
+        }
+        .encode()
+        .unwrap()
+    );
+}
+
+#[test]
+fn pub_without_a_key_warns_and_publishes_unsigned() {
+    use lcmtypes::grasp::ResetRequest;
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("a.lcmlog");
+    let ran = command_ok(&mut lcmtool_cmd(&[
+        "pub",
+        "--lcm-url",
+        &file_url(&log),
+        "EXECUTOR_RESET",
+        "reset_request_t",
+        "{}",
+    ]));
+    assert!(
+        ran.stderr.contains("warning: no key")
+            && ran.stderr.contains("GRASP_STACK_KEY_FILE")
+            && ran.stderr.contains("unsigned"),
+        "{}",
+        ran.stderr
+    );
+    let reset = ResetRequest::decode(&events(&log)[0].1).unwrap();
+    assert_eq!(reset.auth, lcmtypes::grasp::Auth::default());
+
+    // --insecure: the same, quietly; a crafted `auth` is kept as the JSON gives it.
+    let log = dir.path().join("b.lcmlog");
+    let ran = command_ok(&mut lcmtool_cmd(&[
+        "pub",
+        "--lcm-url",
+        &file_url(&log),
+        "--insecure",
+        "EXECUTOR_RESET",
+        "reset_request_t",
+        r#"{"auth": {"sender": "forger", "counter": 9, "tag": [1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17,18,19,20,21,22,23,24,25,26,27,28,29,30,31,32]}}"#,
+    ]));
+    assert!(ran.stderr.is_empty(), "{}", ran.stderr);
+    let reset = ResetRequest::decode(&events(&log)[0].1).unwrap();
+    assert_eq!(reset.auth.sender, "forger");
+    assert_eq!(reset.auth.tag[31], 32);
+}
+
+#[test]
+fn pub_with_a_bad_key_fails_before_sending_anything() {
+    let dir = tempfile::tempdir().unwrap();
+    let short = dir.path().join("short.key");
+    std::fs::write(&short, "abcd\n").unwrap();
+    let log = dir.path().join("never.lcmlog");
+    let url = file_url(&log);
+    for (args, needle) in [
+        (
+            vec!["--key-file", "/nonexistent/stack.key"],
+            "cannot read key file /nonexistent/stack.key",
+        ),
+        (
+            vec!["--key-file", short.to_str().unwrap()],
+            "is not a key: it has 4 characters",
+        ),
+        (
+            vec!["--key-file", short.to_str().unwrap(), "--insecure"],
+            "--insecure and a key file exclude each other",
+        ),
+    ] {
+        let mut all = vec!["pub", "--lcm-url", &url];
+        all.extend(args);
+        all.extend(["PLAN", "plan_t", "{}"]);
+        says(command_fails(&mut lcmtool_cmd(&all)), needle);
+    }
+    assert!(!log.exists());
+    // echo --verify without a key says what it needs.
+    says(
+        command_fails(&mut lcmtool_cmd(&["echo", "--verify", "--count", "1"])),
+        "--verify needs a key",
     );
 }

@@ -2,7 +2,8 @@
 //! with the workspace hidden under an empty tmpfs (a private mount namespace made by
 //! `unshare --mount`), with a fresh cache directory, they find the built-in models,
 //! configuration and grasp sets, plan exactly as the source tree's files make them plan, and
-//! write nothing into the checkout.
+//! write nothing into the checkout. The processes get the test key (outside the checkout)
+//! through `$GRASP_STACK_KEY_FILE`.
 //!
 //! Needs root (mount namespaces); without it every test says so and passes without running.
 
@@ -11,7 +12,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-use integration_tests::{built_bin, is_root, workspace_root, KillOnDrop, PICK_AND_PLACE_PLAN};
+use integration_tests::{
+    built_bin, is_root, test_key_file, workspace_root, KillOnDrop, PICK_AND_PLACE_PLAN,
+};
 
 /// The binaries copied out of the target directory.
 const BINARIES: [&str; 5] = ["robots", "planner", "executor", "sim_bridge", "lcmtool"];
@@ -57,6 +60,10 @@ impl Moved {
             .tempdir_in("/tmp")
             .unwrap();
         assert!(!tmp.path().starts_with(&root));
+        assert!(
+            !test_key_file().starts_with(&root),
+            "the test key must stay visible with the checkout hidden"
+        );
         let bin = tmp.path().join("bin");
         let home = tmp.path().join("home");
         let cache = tmp.path().join("cache");
@@ -79,8 +86,9 @@ impl Moved {
 
     /// `sh -c SCRIPT` from `/` in a private mount namespace where the workspace is an empty
     /// tmpfs, with the copied binaries first on `PATH`, `HOME` and `XDG_CACHE_HOME` in the
-    /// temporary directory and none of the override variables set. The script fails if the
-    /// checkout is still visible, and, at the end, if anything was written into it.
+    /// temporary directory, the test key in `$GRASP_STACK_KEY_FILE`, and none of the override
+    /// variables set. The script fails if the checkout is still visible, and, at the end, if
+    /// anything was written into it.
     fn hidden(&self, script: &str) -> Command {
         let root = workspace_root();
         let root = root.display();
@@ -97,6 +105,7 @@ impl Moved {
             )
             .env("HOME", &self.home)
             .env("XDG_CACHE_HOME", &self.cache)
+            .env(auth::KEY_ENV, test_key_file())
             .env("RUST_LOG", "warn")
             .current_dir("/");
         for v in OVERRIDES {

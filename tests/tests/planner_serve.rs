@@ -3,14 +3,18 @@
 //! reason, survives garbage and truncated packets on every channel it reads (counting them),
 //! and, killed mid-task and restarted, serves the next request. The scene is the shipped
 //! `planner/scenes/pick_and_place.toml`; every plan of the recorded log passes
-//! `planner check-plans`.
+//! `planner check-plans`. Authentication: what the tests publish is signed with the test key
+//! ([`integration_tests::signed`]); unsigned, wrongly keyed and replayed task requests are not
+//! planned and are counted by reason in PLANNER_STATUS; without a key the planner does not
+//! start, and with `--insecure` it runs and says so.
 
 use std::process::Stdio;
 use std::time::Duration;
 
 use integration_tests::{
-    built_bin, check_log, command_ok, echo_lines, hex, lines_of, peer_script, python,
-    wait_for_line, workspace_root, KillOnDrop, LogRecorder, Netns, TEST_LCM_URL,
+    built_bin, check_log, command_fails, command_ok, echo_lines, echo_ready, hex, lines_of,
+    peer_script, python, signed, wait_for_line, workspace_root, KillOnDrop, LogRecorder, Netns,
+    TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{Body, MocapScene, PlannerStatus, Pose, RobotState, TaskRequest};
@@ -133,7 +137,9 @@ fn start_planner_with(ns: &Netns, extra: &[&std::ffi::OsStr]) -> (KillOnDrop, Li
 }
 
 /// The next PLAN or PLANNER_STATUS message (as JSON) that satisfies `pred`.
-fn next(out: &Lines, secs: u64, pred: impl Fn(&str, &Value) -> bool) -> Value {
+/// The next event (as lcmtool echo prints it: channel, msg and, with `--verify`, the verdict
+/// on its tag in `auth`) on PLAN or PLANNER_STATUS whose message satisfies `pred`.
+fn next_event(out: &Lines, secs: u64, mut pred: impl FnMut(&str, &Value) -> bool) -> Value {
     let deadline = std::time::Instant::now() + Duration::from_secs(secs);
     while let Some(left) = deadline.checked_duration_since(std::time::Instant::now()) {
         let Ok(line) = out.recv_timeout(left) else {
@@ -144,10 +150,22 @@ fn next(out: &Lines, secs: u64, pred: impl Fn(&str, &Value) -> bool) -> Value {
         };
         let ch = v["channel"].as_str().unwrap_or("").to_string();
         if pred(&ch, &v["msg"]) {
-            return v["msg"].clone();
+            return v;
         }
     }
     panic!("no matching message within {secs} s");
+}
+
+/// The next PLAN or PLANNER_STATUS message (as JSON) that satisfies `pred`.
+fn next(out: &Lines, secs: u64, pred: impl FnMut(&str, &Value) -> bool) -> Value {
+    next_event(out, secs, pred)["msg"].clone()
+}
+
+/// `lcmtool echo --verify` of PLAN and PLANNER_STATUS in the namespace, listening: the
+/// process (with its stderr lines, kept while it runs) and its stdout lines.
+fn echo_verified(ns: &Netns) -> ((KillOnDrop, Lines), Lines) {
+    let (child, out, err) = echo_ready(ns, "PLAN|PLANNER_STATUS", TEST_LCM_URL, &["--verify"]);
+    ((child, err), out)
 }
 
 fn failed(out: &Lines, task_id: i64) -> String {
@@ -163,18 +181,21 @@ fn failed(out: &Lines, task_id: i64) -> String {
 fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     let ns = Netns::new("plsv").unwrap();
     let mut recorder = LogRecorder::start(&ns, TEST_LCM_URL);
-    let (_echo, out) = echo_lines(&ns, "PLAN|PLANNER_STATUS", TEST_LCM_URL);
+    let (_echo, out) = echo_verified(&ns);
     let (planner, _err) = start_planner(&ns);
 
     // Garbage and truncated packets on every channel the planner reads.
-    let good_task = task(100, "object2").encode().unwrap();
-    let good_scene = scene(pose(0.40, -0.15, 0.7), 0.65).encode().unwrap();
-    let good_state = home_state().encode().unwrap();
+    let good_task = signed("TASK_REQUEST", &task(100, "object2"));
+    let good_scene = scene(pose(0.40, -0.15, 0.7), 0.65);
+    let good_state = home_state();
+    // Signed afresh for each publication (a copy sent again would be refused as replayed).
+    let good_scene = || signed("MOCAP_SCENE", &good_scene);
+    let good_state = || signed("ROBOT_STATE", &good_state);
     let mut bad = Vec::new();
     for (ch, good) in [
         ("TASK_REQUEST", &good_task),
-        ("MOCAP_SCENE", &good_scene),
-        ("ROBOT_STATE", &good_state),
+        ("MOCAP_SCENE", &good_scene()),
+        ("ROBOT_STATE", &good_state()),
     ] {
         bad.push((ch, b"not an lcm message".to_vec()));
         bad.push((ch, good[..good.len() / 2].to_vec()));
@@ -184,17 +205,25 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
         ch == "PLANNER_STATUS" && m["bad_messages"].as_i64().unwrap_or(0) >= 6
     });
     assert_eq!(status["tasks_received"], 0);
+    assert_eq!(status["insecure"], false);
 
-    // A good request is planned.
+    // A good request is planned, and the plan is signed by the planner.
     publish(
         &ns,
         &[
-            ("MOCAP_SCENE", good_scene.clone()),
-            ("ROBOT_STATE", good_state.clone()),
-            ("TASK_REQUEST", task(1, "object2").encode().unwrap()),
+            ("MOCAP_SCENE", good_scene()),
+            ("ROBOT_STATE", good_state()),
+            ("TASK_REQUEST", signed("TASK_REQUEST", &task(1, "object2"))),
         ],
     );
-    let plan = next(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 1);
+    let event = next_event(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 1);
+    assert_eq!(
+        event["auth"], "ok",
+        "lcmtool echo --verify: {}",
+        event["auth"]
+    );
+    let plan = &event["msg"];
+    assert_eq!(plan["auth"]["sender"], "planner");
     let labels: Vec<&str> = plan["steps"]
         .as_array()
         .unwrap()
@@ -210,32 +239,32 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     publish(
         &ns,
         &[
-            ("MOCAP_SCENE", good_scene.clone()),
-            ("TASK_REQUEST", task(2, "object9").encode().unwrap()),
+            ("MOCAP_SCENE", good_scene()),
+            ("TASK_REQUEST", signed("TASK_REQUEST", &task(2, "object9"))),
         ],
     );
     let r = failed(&out, 2);
     assert!(r.contains("unknown object 'object9'"), "{r}");
 
     // A scene with a NaN pose.
-    let nan = scene(pose(f64::NAN, -0.15, 0.7), 0.65).encode().unwrap();
+    let nan = signed("MOCAP_SCENE", &scene(pose(f64::NAN, -0.15, 0.7), 0.65));
     publish(
         &ns,
         &[
             ("MOCAP_SCENE", nan),
-            ("TASK_REQUEST", task(3, "object2").encode().unwrap()),
+            ("TASK_REQUEST", signed("TASK_REQUEST", &task(3, "object2"))),
         ],
     );
     let r = failed(&out, 3);
     assert!(r.contains("object2") && r.contains("non-finite"), "{r}");
 
     // An object out of reach: a failure, not a hang.
-    let far = scene(pose(1.6, 0.0, 0.7), 1.6).encode().unwrap();
+    let far = signed("MOCAP_SCENE", &scene(pose(1.6, 0.0, 0.7), 1.6));
     publish(
         &ns,
         &[
             ("MOCAP_SCENE", far),
-            ("TASK_REQUEST", task(4, "object2").encode().unwrap()),
+            ("TASK_REQUEST", signed("TASK_REQUEST", &task(4, "object2"))),
         ],
     );
     let r = failed(&out, 4);
@@ -253,13 +282,13 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
         t.place_pose = pose(0.38, 0.15, 0.8);
         // Half a turn about x: upside down.
         t.place_pose.orientation = [0.0, 1.0, 0.0, 0.0];
-        t.encode().unwrap()
+        signed("TASK_REQUEST", &t)
     };
     publish(
         &ns,
         &[
-            ("MOCAP_SCENE", good_scene.clone()),
-            ("ROBOT_STATE", good_state.clone()),
+            ("MOCAP_SCENE", good_scene()),
+            ("ROBOT_STATE", good_state()),
             ("TASK_REQUEST", hand_over(7, "right")),
         ],
     );
@@ -268,7 +297,7 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     publish(
         &ns,
         &[
-            ("MOCAP_SCENE", good_scene.clone()),
+            ("MOCAP_SCENE", good_scene()),
             ("TASK_REQUEST", hand_over(8, "")),
         ],
     );
@@ -289,8 +318,8 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     publish(
         &ns,
         &[
-            ("MOCAP_SCENE", good_scene.clone()),
-            ("TASK_REQUEST", task(5, "object2").encode().unwrap()),
+            ("MOCAP_SCENE", good_scene()),
+            ("TASK_REQUEST", signed("TASK_REQUEST", &task(5, "object2"))),
         ],
     );
     planner.kill();
@@ -298,9 +327,9 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     publish(
         &ns,
         &[
-            ("MOCAP_SCENE", good_scene),
-            ("ROBOT_STATE", good_state),
-            ("TASK_REQUEST", task(6, "object2").encode().unwrap()),
+            ("MOCAP_SCENE", good_scene()),
+            ("ROBOT_STATE", good_state()),
+            ("TASK_REQUEST", signed("TASK_REQUEST", &task(6, "object2"))),
         ],
     );
     next(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 6);
@@ -361,10 +390,10 @@ fn a_missing_grasp_set_is_computed_at_start_up_with_progress_and_kept() {
         &[
             (
                 "MOCAP_SCENE",
-                scene(pose(0.40, -0.15, 0.7), 0.65).encode().unwrap(),
+                signed("MOCAP_SCENE", &scene(pose(0.40, -0.15, 0.7), 0.65)),
             ),
-            ("ROBOT_STATE", home_state().encode().unwrap()),
-            ("TASK_REQUEST", task(1, "object2").encode().unwrap()),
+            ("ROBOT_STATE", signed("ROBOT_STATE", &home_state())),
+            ("TASK_REQUEST", signed("TASK_REQUEST", &task(1, "object2"))),
         ],
     );
     next(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 1);
@@ -374,4 +403,180 @@ fn a_missing_grasp_set_is_computed_at_start_up_with_progress_and_kept() {
     let (_planner, _err) = start_planner_with(&ns, &args);
     assert_eq!(std::fs::read_dir(cache.path()).unwrap().count(), 1);
     assert_eq!(std::fs::read_dir(grasps.path()).unwrap().count(), 1);
+}
+
+/// The count of `reason` in a PLANNER_STATUS (as JSON).
+fn refused(status: &Value, reason: &str) -> i64 {
+    let reasons = status["refused_reasons"].as_array().unwrap();
+    let k = reasons
+        .iter()
+        .position(|r| r == reason)
+        .unwrap_or_else(|| panic!("no {reason:?} in {status}"));
+    status["refused_counts"][k].as_i64().unwrap()
+}
+
+#[test]
+fn unsigned_wrongly_keyed_and_replayed_requests_are_refused_and_counted() {
+    use auth::{Key, Security, Signer};
+    let ns = Netns::new("plauth").unwrap();
+    let (_echo, out) = echo_lines(&ns, "PLAN|PLANNER_STATUS", TEST_LCM_URL);
+    let (_planner, err) = start_planner(&ns);
+    let scene = scene(pose(0.40, -0.15, 0.7), 0.65);
+    // Task 11 unsigned, task 12 signed with another key, task 13 signed and sent twice (the
+    // same bytes), then task 14 signed: only 13 and 14 are planned.
+    let mut forger = Signer::new(&Security::Keyed(Key::generate().unwrap()), "test");
+    let mut forged = task(12, "object2");
+    forger.sign("TASK_REQUEST", &mut forged);
+    let once = signed("TASK_REQUEST", &task(13, "object2"));
+    publish(
+        &ns,
+        &[
+            ("MOCAP_SCENE", signed("MOCAP_SCENE", &scene)),
+            ("ROBOT_STATE", signed("ROBOT_STATE", &home_state())),
+            ("TASK_REQUEST", task(11, "object2").encode().unwrap()),
+            ("TASK_REQUEST", forged.encode().unwrap()),
+            ("TASK_REQUEST", once.clone()),
+            ("TASK_REQUEST", once),
+        ],
+    );
+    let status = next(&out, 30, |ch, m| {
+        ch == "PLANNER_STATUS"
+            && m["refused_counts"].as_array().is_some_and(|c| c.len() >= 3)
+            && refused(m, "replayed") >= 1
+    });
+    assert_eq!(refused(&status, "unsigned"), 1, "{status}");
+    assert_eq!(refused(&status, "bad tag"), 1, "{status}");
+    assert_eq!(refused(&status, "replayed"), 1, "{status}");
+    assert_eq!(refused(&status, "stale"), 0, "{status}");
+    assert_eq!(status["num_refused"], 4, "{status}");
+    assert_eq!(status["insecure"], false);
+    // A scene and a robot state unsigned are refused too; the signed ones before them stay
+    // the planner's newest, and task 14 is planned from them.
+    publish(
+        &ns,
+        &[
+            ("MOCAP_SCENE", scene.encode().unwrap()),
+            ("ROBOT_STATE", home_state().encode().unwrap()),
+            ("TASK_REQUEST", signed("TASK_REQUEST", &task(14, "object2"))),
+        ],
+    );
+    let mut planned = Vec::new();
+    let last = next(&out, 60, |ch, m| {
+        if ch == "PLAN" {
+            planned.push(m["task_id"].as_i64().unwrap());
+        }
+        ch == "PLANNER_STATUS"
+            && m["plans_published"] == 2
+            && m["state"] == PlannerStatus::STATE_IDLE as i64
+    });
+    // Task 13 may have been planned before the status the first wait stopped at.
+    planned.retain(|&t| t != 13);
+    assert_eq!(planned, [14], "only the authentic requests are planned");
+    assert_eq!(last["tasks_received"], 2, "{last}");
+    assert_eq!(refused(&last, "unsigned"), 3, "{last}");
+    assert_eq!(last["tasks_failed"], 0, "{last}");
+    // The log says why, once per reason so far (at powers of two: the 1st and 2nd unsigned).
+    let lines: Vec<String> = err.try_iter().collect();
+    for needle in [
+        "refused: TASK_REQUEST unsigned: it has no tag (1 refused as unsigned so far",
+        "refused: TASK_REQUEST from test has a bad tag",
+        "refused: TASK_REQUEST from test replayed: counter",
+        "refused: MOCAP_SCENE unsigned: it has no tag (2 refused as unsigned so far",
+    ] {
+        assert!(
+            lines.iter().any(|l| l.contains(needle)),
+            "{needle:?} not in {lines:#?}"
+        );
+    }
+}
+
+#[test]
+fn without_a_key_the_planner_does_not_start_and_insecure_it_says_so() {
+    // No key and no --insecure: a clear error at once, before anything is loaded.
+    let ran = command_fails(
+        std::process::Command::new(built_bin("planner"))
+            .args(["serve", "--robot", "hrp2", "--lcm-url", "memq://"])
+            .env_remove(auth::KEY_ENV),
+    );
+    assert!(
+        ran.stderr.contains(
+            "planner: error: no key: give --key-file FILE, set GRASP_STACK_KEY_FILE=FILE, or run with --insecure"
+        ),
+        "{}",
+        ran.stderr
+    );
+    // A key file that is not a key.
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.key");
+    std::fs::write(&bad, "not a key\n").unwrap();
+    let ran = command_fails(
+        std::process::Command::new(built_bin("planner"))
+            .args([
+                "serve",
+                "--robot",
+                "hrp2",
+                "--lcm-url",
+                "memq://",
+                "--key-file",
+            ])
+            .arg(&bad)
+            .env_remove(auth::KEY_ENV),
+    );
+    assert!(ran.stderr.contains("is not a key"), "{}", ran.stderr);
+
+    // --insecure: it runs, warns at start, says so in every status, plans unsigned requests
+    // and publishes its plans unsigned.
+    let ns = Netns::new("plinsec").unwrap();
+    let (_echo, out) = echo_verified(&ns);
+    let mut child = ns
+        .command(built_bin("planner"))
+        .args([
+            "serve",
+            "--robot",
+            "hrp2",
+            "--objects",
+            "object2",
+            "--insecure",
+        ])
+        .args(["--lcm-url", TEST_LCM_URL])
+        .env_remove(auth::KEY_ENV)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let err = lines_of(child.stderr.take().unwrap());
+    let _planner = KillOnDrop(child);
+    let before = wait_for_line(&err, "planner: serving", Duration::from_secs(300))
+        .expect("the planner starts with --insecure");
+    assert!(
+        before
+            .iter()
+            .any(|l| l.contains("WARN") && l.contains("running without a key (--insecure)")),
+        "{before:#?}"
+    );
+    publish(
+        &ns,
+        &[
+            (
+                "MOCAP_SCENE",
+                scene(pose(0.40, -0.15, 0.7), 0.65).encode().unwrap(),
+            ),
+            ("ROBOT_STATE", home_state().encode().unwrap()),
+            ("TASK_REQUEST", task(1, "object2").encode().unwrap()),
+        ],
+    );
+    let event = next_event(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 1);
+    assert_eq!(event["auth"], "PLAN unsigned: it has no tag");
+    let plan = &event["msg"];
+    assert_eq!(plan["auth"]["sender"], "planner");
+    assert!(plan["auth"]["tag"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|b| b == 0));
+    for _ in 0..3 {
+        let status = next(&out, 10, |ch, _| ch == "PLANNER_STATUS");
+        assert_eq!(status["insecure"], true, "{status}");
+        assert_eq!(refused(&status, "unsigned"), 0, "{status}");
+    }
 }

@@ -1,9 +1,13 @@
 //! `sim_bridge` over real LCM in private network namespaces: `play` publishes MOCAP_SCENE at
 //! its rate with every body of the scenario; a ROBOT_STATE (from `lcmtool pub`) with a hand
 //! holding an object moves it with the palm (checked against `robots fk`), and releasing it
-//! drops it onto the table; garbage and truncated packets on ROBOT_STATE (played by Debian's
-//! `lcm-logplayer`) are counted and survived; `replay` of a log sends its MOCAP_SCENE events
-//! again, twice as fast with `--speed 2`, and keeps counting up when looping.
+//! drops it onto the table; a robot state whose hand "holds" an unknown name or a fixed body
+//! is applied without that hold, with a warning, and the scene goes on; garbage and truncated
+//! packets on ROBOT_STATE (played by Debian's `lcm-logplayer`) are counted and survived, and
+//! unsigned, wrongly keyed and replayed ones refused and counted; `replay` of a log sends its
+//! MOCAP_SCENE events again, twice as fast with `--speed 2`, and keeps counting up when
+//! looping. Every frame either sends is signed (checked by `lcmtool echo --verify`); without a
+//! key neither starts.
 
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -11,8 +15,8 @@ use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
 use integration_tests::{
-    built_bin, command_ok, echo_ready, lines_of, run_fails, run_ok, wait_for_line, workspace_root,
-    KillOnDrop, Netns, TEST_LCM_URL,
+    built_bin, command_fails, command_ok, echo_ready, lines_of, run_ok, signed, wait_for_line,
+    workspace_root, KillOnDrop, Netns, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{Body, MocapScene, Pose, RobotState};
@@ -53,10 +57,10 @@ fn scenario(dir: &Path) -> PathBuf {
     p
 }
 
-/// `lcmtool echo CHANNEL` in the namespace, listening: its stdout lines, and the process with
-/// its stderr lines (kept while it runs).
+/// `lcmtool echo --verify CHANNEL` in the namespace, listening: its stdout lines, and the
+/// process with its stderr lines (kept while it runs).
 fn echo(ns: &Netns, channel: &str) -> (Lines, (KillOnDrop, Lines)) {
-    let (child, out, err) = echo_ready(ns, channel, TEST_LCM_URL, &["--timeout", "40"]);
+    let (child, out, err) = echo_ready(ns, channel, TEST_LCM_URL, &["--timeout", "40", "--verify"]);
     (out, (child, err))
 }
 
@@ -77,7 +81,8 @@ fn play(ns: &Netns, scenario: &Path, extra: &[&str]) -> (Lines, KillOnDrop) {
     (err, child)
 }
 
-/// The next MOCAP_SCENE message printed by `lcmtool echo`, with its receive time (µs).
+/// The next MOCAP_SCENE message printed by `lcmtool echo`, with its receive time (µs); every
+/// frame is signed by the sim bridge with the test key (`lcmtool echo --verify` says "ok").
 fn next_frame(out: &Lines, timeout: Duration) -> Option<(i64, Value)> {
     let end = Instant::now() + timeout;
     loop {
@@ -85,6 +90,8 @@ fn next_frame(out: &Lines, timeout: Duration) -> Option<(i64, Value)> {
         let line = out.recv_timeout(left).ok()?;
         let v: Value = serde_json::from_str(&line).unwrap();
         if v["channel"] == "MOCAP_SCENE" {
+            assert_eq!(v["auth"], "ok", "a frame that does not verify: {v}");
+            assert_eq!(v["msg"]["auth"]["sender"], "sim_bridge");
             return Some((v["utime"].as_i64().unwrap(), v["msg"].clone()));
         }
     }
@@ -195,8 +202,13 @@ fn r_hand_link(joints: &Value) -> Tf {
     (arr(&l["position"]), arr(&l["quaternion"]))
 }
 
-/// A robot state of HRP2 as lcmtool's JSON.
+/// A robot state of HRP2 as lcmtool's JSON, the right hand holding `held`, the left nothing.
 fn state_json(joints: &Value, held: &str) -> String {
+    hands_state_json(joints, [held, ""])
+}
+
+/// A robot state of HRP2 as lcmtool's JSON, the right and the left hand holding `held`.
+fn hands_state_json(joints: &Value, held: [&str; 2]) -> String {
     let joints = joints.as_object().unwrap();
     let names: Vec<&String> = joints.keys().collect();
     let positions: Vec<f64> = joints.values().map(|v| v.as_f64().unwrap()).collect();
@@ -209,13 +221,15 @@ fn state_json(joints: &Value, held: &str) -> String {
         "velocities": vec![0.0; names.len()],
         "num_hands": 2,
         "hand_names": ["right_hand", "left_hand"],
-        "held_objects": [held, ""],
+        "held_objects": held,
         "mode": 2,
     })
     .to_string()
 }
 
-fn publish_state(ns: &Netns, joints: &Value, held: &str) {
+/// Publishes a robot state (lcmtool's JSON) with `lcmtool pub`, which signs it with the test
+/// key.
+fn publish_state_json(ns: &Netns, state: String) {
     command_ok(
         ns.command(built_bin("lcmtool"))
             .args([
@@ -225,8 +239,12 @@ fn publish_state(ns: &Netns, joints: &Value, held: &str) {
                 "ROBOT_STATE",
                 "robot_state_t",
             ])
-            .arg(state_json(joints, held)),
+            .arg(state),
     );
+}
+
+fn publish_state(ns: &Netns, joints: &Value, held: &str) {
+    publish_state_json(ns, state_json(joints, held));
 }
 
 /// The rate (frames per second) at which frames numbered `n` were stamped `t` (µs), for a
@@ -408,12 +426,16 @@ fn a_held_object_follows_the_palm_and_falls_onto_the_table_when_released() {
 
 #[test]
 fn garbage_on_robot_state_is_counted_and_survived() {
+    use auth::{Key, Security, Signer};
     let ns = Netns::new("simbad").unwrap();
     let dir = tempfile::tempdir().unwrap();
     let scenario = scenario(dir.path());
+    let (out, _echo) = echo(&ns, "MOCAP_SCENE");
+    let (err, mut sim) = play(&ns, &scenario, &["--duration", "4"]);
     // Five bad packets: random bytes, an empty one, a truncated state, NaN joints, a hand the
-    // robot does not have.
-    let good = |joints: &[(&str, f64)], hand: &str| RobotState {
+    // robot does not have; then three refused: unsigned, signed with another key, and a
+    // signed state sent twice (the copy is a replay). Signed now, played at once.
+    let good = |joints: &[(&str, f64)], hand: &str, held: &str| RobotState {
         robot: "hrp2".into(),
         num_joints: joints.len() as i32,
         joint_names: joints.iter().map(|j| j.0.to_string()).collect(),
@@ -421,23 +443,39 @@ fn garbage_on_robot_state_is_counted_and_survived() {
         velocities: vec![0.0; joints.len()],
         num_hands: 1,
         hand_names: vec![hand.into()],
-        held_objects: vec!["object2".into()],
+        held_objects: vec![held.into()],
         base_pose: Pose {
             position: [0.0; 3],
             orientation: [1.0, 0.0, 0.0, 0.0],
         },
         ..Default::default()
     };
-    let full = good(&[("r_elbow", -0.5)], "right_hand").encode().unwrap();
-    let packets: Vec<Vec<u8>> = vec![
+    let full = signed(
+        "ROBOT_STATE",
+        &good(&[("r_elbow", -0.5)], "right_hand", "object2"),
+    );
+    let idle = good(&[("r_elbow", -0.3)], "right_hand", "");
+    let mut forged = idle.clone();
+    Signer::new(&Security::Keyed(Key::generate().unwrap()), "test")
+        .sign("ROBOT_STATE", &mut forged);
+    // Signed in the order they are sent: a counter below the last accepted is a replay.
+    let mut packets: Vec<Vec<u8>> = vec![
         b"\xde\xad\xbe\xef not a robot state at all".to_vec(),
         Vec::new(),
         full[..full.len() / 2].to_vec(),
-        good(&[("r_elbow", f64::NAN)], "right_hand")
-            .encode()
-            .unwrap(),
-        good(&[("r_elbow", -0.5)], "tentacle").encode().unwrap(),
+        signed(
+            "ROBOT_STATE",
+            &good(&[("r_elbow", f64::NAN)], "right_hand", "object2"),
+        ),
+        signed(
+            "ROBOT_STATE",
+            &good(&[("r_elbow", -0.5)], "tentacle", "object2"),
+        ),
+        idle.encode().unwrap(),
+        forged.encode().unwrap(),
     ];
+    let twice = signed("ROBOT_STATE", &idle);
+    packets.extend([twice.clone(), twice]);
     let log = dir.path().join("garbage.lcmlog");
     let mut w = lcm::log::LogWriter::create(&log).unwrap();
     for (i, p) in packets.iter().enumerate() {
@@ -445,9 +483,6 @@ fn garbage_on_robot_state_is_counted_and_survived() {
             .unwrap();
     }
     w.finish().unwrap();
-
-    let (out, _echo) = echo(&ns, "MOCAP_SCENE");
-    let (err, mut sim) = play(&ns, &scenario, &["--duration", "4"]);
     // Debian's lcm-logplayer (liblcm-bin).
     command_ok(
         ns.command("/usr/bin/lcm-logplayer")
@@ -475,13 +510,106 @@ fn garbage_on_robot_state_is_counted_and_survived() {
         .find(|l| l.contains("robot states applied"))
         .unwrap_or_else(|| panic!("no summary in {lines:?}"));
     assert!(
-        summary.contains("2 robot states applied, 5 bad"),
+        summary.contains(
+            "3 robot states applied, 5 bad, 3 refused (unsigned 1, bad tag 1, replayed 1, stale 0); 0 attaches refused"
+        ),
         "{summary}"
     );
     assert!(lines.iter().any(|l| l.contains("non-finite")), "{lines:?}");
     assert!(
         lines.iter().any(|l| l.contains("unknown hand 'tentacle'")),
         "{lines:?}"
+    );
+    for needle in [
+        "refused: ROBOT_STATE unsigned: it has no tag (1 refused as unsigned so far",
+        "refused: ROBOT_STATE from test has a bad tag",
+        "refused: ROBOT_STATE from test replayed: counter",
+    ] {
+        assert!(
+            lines.iter().any(|l| l.contains(needle)),
+            "{needle:?} not in {lines:#?}"
+        );
+    }
+}
+
+#[test]
+fn attaches_of_unknown_or_fixed_bodies_are_refused_and_the_scene_goes_on() {
+    let ns = Netns::new("simattach").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (out, _echo) = echo(&ns, "MOCAP_SCENE");
+    let (err, mut sim) = play(&ns, &scenario(dir.path()), &["--duration", "6"]);
+    let first = next_frame(&out, Duration::from_secs(5)).unwrap().1;
+    let table = pose_of(&first, "table");
+    let object2 = pose_of(&first, "object2");
+
+    // The right hand "holds" ghost_object, which the scene does not have, while the left hand
+    // takes object 2: the ghost is refused, the rest of the state applies.
+    let left = |a: f64| json!({"l_shoulder_pitch": -0.6 - a, "l_elbow": -1.0 - a});
+    publish_state_json(
+        &ns,
+        hands_state_json(&left(0.0), ["ghost_object", "object2"]),
+    );
+    let mut lines = wait_for_line(
+        &err,
+        "refusing the attach of 'ghost_object' to hand right: no such body",
+        Duration::from_secs(5),
+    )
+    .unwrap();
+    lines
+        .extend(wait_for_line(&err, "object2 taken by hand left", Duration::from_secs(5)).unwrap());
+    // The following states, still claiming the ghost, are applied: object 2 follows the left
+    // arm (before, the bridge ignored every state while the ghost was "held").
+    publish_state_json(
+        &ns,
+        hands_state_json(&left(0.2), ["ghost_object", "object2"]),
+    );
+    let moved = frame_where(&out, Duration::from_secs(5), |f| {
+        !tf_close(&pose_of(f, "object2"), &object2, 1e-6)
+    });
+    assert_eq!(pose_of(&moved, "table"), table);
+
+    // The right hand "holds" the table and moves: refused, and the table stays.
+    let qa = json!({"r_shoulder_pitch": -0.6, "r_elbow": -1.0});
+    let qb = json!({"r_shoulder_pitch": -0.8, "r_elbow": -1.2});
+    publish_state(&ns, &qa, "table");
+    lines.extend(
+        wait_for_line(
+            &err,
+            "refusing the attach of 'table' to hand right: a table is fixed",
+            Duration::from_secs(5),
+        )
+        .unwrap(),
+    );
+    publish_state(&ns, &qb, "table");
+    // Frames keep coming, numbered up, with the table where it was.
+    let mut seqs = Vec::new();
+    for _ in 0..20 {
+        let (_, f) = next_frame(&out, Duration::from_secs(2)).expect("frames keep coming");
+        assert_eq!(pose_of(&f, "table"), table, "the table moved");
+        seqs.push(f["seq"].as_i64().unwrap());
+    }
+    assert!(seqs.windows(2).all(|w| w[1] > w[0]), "{seqs:?}");
+    // A target object is still taken and carried by that hand.
+    let object1 = pose_of(&first, "object1");
+    publish_state(&ns, &qa, "object1");
+    lines.extend(
+        wait_for_line(&err, "object1 taken by hand right", Duration::from_secs(5)).unwrap(),
+    );
+    publish_state(&ns, &qb, "object1");
+    frame_where(&out, Duration::from_secs(5), |f| {
+        !tf_close(&pose_of(f, "object1"), &object1, 1e-6)
+    });
+    let status = sim.0.wait().unwrap();
+    assert!(status.success(), "{status}");
+    lines.extend(err.try_iter());
+    let summary = lines
+        .iter()
+        .find(|l| l.contains("robot states applied"))
+        .unwrap_or_else(|| panic!("no summary in {lines:?}"));
+    assert!(
+        summary.contains("6 robot states applied, 0 bad, 0 refused")
+            && summary.contains("; 2 attaches refused"),
+        "{summary}"
     );
 }
 
@@ -603,7 +731,12 @@ fn replay_republishes_logged_frames_with_their_spacing_faster_with_speed_2() {
 #[test]
 fn play_and_replay_reject_bad_arguments() {
     let fails = |args: &[&str], needle: &str| {
-        let err = run_fails(built_bin("sim_bridge"), args);
+        let err = command_fails(
+            std::process::Command::new(built_bin("sim_bridge"))
+                .args(args)
+                .env_remove(auth::KEY_ENV),
+        )
+        .stderr;
         assert!(err.contains(needle), "{args:?}: {err}");
     };
     let dir = tempfile::tempdir().unwrap();
@@ -619,4 +752,49 @@ fn play_and_replay_reject_bad_arguments() {
     let l = log.to_str().unwrap();
     fails(&["replay", l, "--speed", "0"], "speed");
     fails(&["replay", l, "--channel", "NOPE"], "no events on NOPE");
+    // Without a key, and without --insecure, neither starts.
+    let no_key = "sim_bridge: no key: give --key-file FILE, set GRASP_STACK_KEY_FILE=FILE, or run with --insecure";
+    fails(&["play", s, "--lcm-url", "memq://"], no_key);
+    fails(&["replay", l, "--lcm-url", "memq://"], no_key);
+    fails(
+        &["play", s, "--auth-window", "0", "--insecure"],
+        "--auth-window",
+    );
+}
+
+#[test]
+fn insecure_play_says_so_and_sends_unsigned_frames() {
+    let ns = Netns::new("siminsec").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (child, out, _err) = echo_ready(
+        &ns,
+        "MOCAP_SCENE",
+        TEST_LCM_URL,
+        &["--verify", "--count", "3"],
+    );
+    let _echo = child;
+    let mut sim = ns
+        .command(built_bin("sim_bridge"))
+        .arg("play")
+        .arg(scenario(dir.path()))
+        .args(["--lcm-url", TEST_LCM_URL, "--insecure", "--duration", "1"])
+        .env_remove(auth::KEY_ENV)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let err = lines_of(sim.stderr.take().unwrap());
+    let mut sim = KillOnDrop(sim);
+    let before = wait_for_line(&err, "sim_bridge: playing", Duration::from_secs(20)).unwrap();
+    assert!(
+        before
+            .iter()
+            .any(|l| l.contains("WARN") && l.contains("running without a key (--insecure)")),
+        "{before:?}"
+    );
+    for _ in 0..3 {
+        let line = out.recv_timeout(Duration::from_secs(5)).expect("frames");
+        let v: Value = serde_json::from_str(&line).unwrap();
+        assert_eq!(v["auth"], "MOCAP_SCENE unsigned: it has no tag", "{v}");
+    }
+    assert!(sim.0.wait().unwrap().success());
 }

@@ -3,13 +3,16 @@
 //! planner's side is planned from the scene and robot state that crossed the link, and the plan
 //! crosses back and is executed — to the end, although the planner is killed as soon as it has
 //! published it; the planner, restarted, serves the next request. Host B's log, recorded by
-//! `lcm-logger`, passes `planner check-plans`.
+//! `lcm-logger`, passes `planner check-plans`. Everything runs authenticated with the test key
+//! (`$GRASP_STACK_KEY_FILE`): the planner plans only from the executor's and the sim bridge's
+//! signed state and scene, and its plans, checked on host B by `lcmtool echo --verify`, are
+//! signed.
 
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use integration_tests::{
-    built_bin, check_log, command_ok, echo_lines, lines_of, run_ok, wait_for_line, KillOnDrop,
+    built_bin, check_log, command_ok, echo_ready, lines_of, run_ok, wait_for_line, KillOnDrop,
     LogRecorder, Netns,
 };
 use serde_json::Value;
@@ -20,7 +23,7 @@ fn ip(args: &[&str]) {
     run_ok("ip", args);
 }
 
-/// Publishes a task request (lcmtool's JSON) from `host`.
+/// Publishes a task request (lcmtool's JSON) from `host`, signed by lcmtool with the test key.
 fn publish_task(host: &Netns, task: &str) {
     command_ok(host.command(built_bin("lcmtool")).args([
         "pub",
@@ -78,10 +81,21 @@ fn planner_and_executor_on_two_hosts() {
         &["play", scenario, "--lcm-url", URL],
         "sim_bridge: playing",
     );
+    // A state file of the test's own: the robot starts at home, not where another run left it.
+    let state_dir = tempfile::tempdir().unwrap();
+    let state_file = state_dir.path().join("executor-state.toml");
     let _executor = spawn(
         &host_b,
         "executor",
-        &["serve", "--robot", "hrp2", "--lcm-url", URL],
+        &[
+            "serve",
+            "--robot",
+            "hrp2",
+            "--lcm-url",
+            URL,
+            "--state-file",
+            state_file.to_str().unwrap(),
+        ],
         "executor: serving",
     );
     let planner_args = [
@@ -95,7 +109,7 @@ fn planner_and_executor_on_two_hosts() {
     ];
     let mut planner = Some(spawn(&host_a, "planner", &planner_args, "planner: serving"));
     // Watch on host B: the plan arrives there, and the executor finishes it.
-    let (_echo, out) = echo_lines(&host_b, "PLAN|EXECUTOR_STATUS", URL);
+    let (_echo, out, _echo_err) = echo_ready(&host_b, "PLAN|EXECUTOR_STATUS", URL, &["--verify"]);
     // The planner needs a scene and a robot state from host B before the task; send the task
     // from host A until it is answered (the first copies may precede them).
     let task =
@@ -117,6 +131,11 @@ fn planner_and_executor_on_two_hosts() {
         };
         match (v["channel"].as_str(), plan_id) {
             (Some("PLAN"), None) => {
+                assert_eq!(
+                    v["auth"], "ok",
+                    "the plan that reached host B: {}",
+                    v["auth"]
+                );
                 plan_id = v["msg"]["plan_id"].as_i64();
                 // The planner dies while the executor carries out its plan.
                 if let Some(p) = planner.take() {

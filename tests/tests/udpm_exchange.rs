@@ -1,14 +1,17 @@
 //! A real LCM exchange over udpm inside a private network namespace: `lcmtool pub` and a
 //! Python peer (PyPI's `lcm`) publish, `lcmtool echo` and the Python peer receive, Debian's
 //! `lcm-logger` records everything, and `lcmtool log2json` decodes the log; `json2log` writes
-//! it back and Debian's `lcm-logplayer` plays that to `lcmtool echo` again.
+//! it back and Debian's `lcm-logplayer` plays that to `lcmtool echo` again. The plans and the
+//! task request are signed with the test key, by `lcmtool pub` and by the Python peer
+//! (`tests/peers/lcm_auth.py`, a second implementation of the tag), and `lcmtool echo
+//! --verify` accepts both.
 
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use integration_tests::{
     built_bin, command_ok, echo_ready, hex, lcm_gen_python, lines_of, peer_script, pypi_lcm_gen,
-    python, wait_for_line, wait_until, KillOnDrop, Netns, TEST_LCM_URL,
+    python, test_key_file, wait_for_line, wait_until, KillOnDrop, Netns, TEST_LCM_URL,
 };
 use lcm::Message;
 use lcmtypes::grasp::{JointTrajectory, Plan, PlanStep, Pose, TaskRequest};
@@ -47,15 +50,22 @@ fn plan(id: i64) -> Plan {
 
 type Lines = std::sync::mpsc::Receiver<String>;
 
-/// `lcmtool echo` of the test's channels, four messages at most, listening: the process, its
-/// stdout and its stderr lines.
-fn spawn_echo(ns: &Netns) -> (KillOnDrop, Lines, Lines) {
-    echo_ready(
-        ns,
-        "PLAN|TASK_REQUEST|MYSTERY",
-        TEST_LCM_URL,
-        &["--count", "4", "--timeout", "30"],
-    )
+/// `lcmtool echo` of the test's channels, four messages at most, listening (with `--verify`
+/// when `verify`): the process, its stdout and its stderr lines.
+fn spawn_echo(ns: &Netns, verify: bool) -> (KillOnDrop, Lines, Lines) {
+    let mut args = vec!["--count", "4", "--timeout", "30"];
+    if verify {
+        args.push("--verify");
+    }
+    echo_ready(ns, "PLAN|TASK_REQUEST|MYSTERY", TEST_LCM_URL, &args)
+}
+
+/// A message's JSON without its `auth` field (which the signer fills in).
+fn without_auth(mut v: Value) -> Value {
+    if let Some(o) = v.as_object_mut() {
+        o.remove("auth");
+    }
+    v
 }
 
 fn log2json(lcmtool: &std::path::Path, log: &std::path::Path) -> Vec<Value> {
@@ -85,7 +95,7 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
             .spawn()
             .expect("Debian's lcm-logger (liblcm-bin)"),
     );
-    let (mut echo, echo_out, _echo_err) = spawn_echo(&ns);
+    let (mut echo, echo_out, _echo_err) = spawn_echo(&ns, true);
     let mut py = ns
         .command(python())
         .arg(peer_script("lcm_python_peer.py"))
@@ -118,8 +128,9 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
         "lcm-logger recorded nothing"
     );
 
-    // 1: a plan from lcmtool pub (JSON in), 2: a task request from lcmtool pub,
-    // 3: a plan from the Python peer, 4: a message of a type nobody knows.
+    // 1: a plan from lcmtool pub (JSON in), 2: a task request from lcmtool pub, both signed by
+    // lcmtool with the test key ($GRASP_STACK_KEY_FILE), 3: a plan from the Python peer,
+    // signed by it, 4: a message of a type nobody knows.
     let plan1 = plan(1);
     let plan1_json = serde_json::to_string(&plan1).unwrap();
     command_ok(ns.command(&lcmtool).args([
@@ -163,7 +174,17 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
                 .args(args),
         )
     };
-    python_peer(&["publish", TEST_LCM_URL, "PLAN", "grasp.plan_t", &hex, "1"]);
+    let key = test_key_file();
+    python_peer(&[
+        "publish-signed",
+        TEST_LCM_URL,
+        "PLAN",
+        "grasp.plan_t",
+        &hex,
+        "1",
+        key.to_str().unwrap(),
+        "python",
+    ]);
     python_peer(&[
         "publish-raw",
         TEST_LCM_URL,
@@ -185,10 +206,26 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
     )));
     assert_eq!(got[0]["channel"], "PLAN");
     assert_eq!(got[0]["type"], "grasp.plan_t");
-    assert_eq!(got[0]["msg"], serde_json::to_value(&plan1).unwrap());
+    assert_eq!(
+        without_auth(got[0]["msg"].clone()),
+        without_auth(serde_json::to_value(&plan1).unwrap())
+    );
     assert_eq!(got[1]["type"], "grasp.task_request_t");
     assert_eq!(got[1]["msg"]["container"], "trash_can");
-    assert_eq!(got[2]["msg"], serde_json::to_value(&plan2).unwrap());
+    assert_eq!(
+        without_auth(got[2]["msg"].clone()),
+        without_auth(serde_json::to_value(&plan2).unwrap())
+    );
+    // Signed: by lcmtool twice, by Python once; lcmtool echo --verify accepts all three.
+    for (g, sender) in got[..3].iter().zip(["lcmtool", "lcmtool", "python"]) {
+        assert_eq!(g["msg"]["auth"]["sender"], sender, "{g}");
+        assert_eq!(g["auth"], "ok", "{g}");
+    }
+    assert_eq!(
+        got[3]["auth"],
+        Value::Null,
+        "an unknown type is not checked"
+    );
     assert_eq!(got[3]["channel"], "MYSTERY");
     assert_eq!(got[3]["type"], Value::Null);
     assert_eq!(got[3]["fingerprint"], "0x0123456789abcdef");
@@ -260,7 +297,7 @@ fn udpm_exchange_recorded_by_lcm_logger_and_decoded_by_log2json() {
         std::fs::read(&rewritten).unwrap() == std::fs::read(&log).unwrap(),
         "lcm-logger's log -> log2json -> json2log is not the same file"
     );
-    let (_echo2, echo2_out, _echo2_err) = spawn_echo(&ns);
+    let (_echo2, echo2_out, _echo2_err) = spawn_echo(&ns, false);
     // Debian's lcm-logplayer (liblcm-bin).
     command_ok(
         ns.command("/usr/bin/lcm-logplayer")

@@ -29,8 +29,8 @@ use std::fmt::Debug;
 
 use lcm::Message;
 use lcmtypes::grasp::{
-    Body, ExecutorStatus, JointTrajectory, MocapScene, Plan, PlanStep, PlannerStatus, Pose,
-    RobotState, StopRequest, TaskRequest,
+    Auth, Body, ExecutorStatus, JointTrajectory, MocapScene, Plan, PlanStep, PlannerStatus, Pose,
+    ResetRequest, RobotState, StopRequest, TaskRequest,
 };
 
 /// One concrete message type, reached through its typed API.
@@ -55,6 +55,7 @@ const fn typed<M: Message + PartialEq + Clone + Debug>() -> Typed {
 /// Every generated type, in the order of `lcmtypes::ALL_TYPES` ([`check_setup`] checks
 /// it: a new `.lcm` type must be added here).
 pub static TYPES: &[Typed] = &[
+    typed::<Auth>(),
     typed::<Body>(),
     typed::<ExecutorStatus>(),
     typed::<JointTrajectory>(),
@@ -63,6 +64,7 @@ pub static TYPES: &[Typed] = &[
     typed::<Plan>(),
     typed::<PlannerStatus>(),
     typed::<Pose>(),
+    typed::<ResetRequest>(),
     typed::<RobotState>(),
     typed::<StopRequest>(),
     typed::<TaskRequest>(),
@@ -745,10 +747,12 @@ pub fn edge_cases() -> Vec<EdgeCase> {
         "LengthExceedsBuffer",
         one_body(scene().i32(2)),
     ));
+    // An unsigned authentication (empty sender, counter and time 0, a zero tag) ends it.
+    let unsigned = |r: Raw| r.str("").i64(0).i64(0).bytes(&[0; 32]);
     v.push(edge::<MocapScene>(
         "num-bodies-1",
         "Ok",
-        one_body(scene().i32(1)),
+        unsigned(one_body(scene().i32(1))),
     ));
     v.push(edge::<MocapScene>(
         "num-bodies-0-one-sent",

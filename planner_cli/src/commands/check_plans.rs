@@ -9,6 +9,13 @@
 //!   from the messages' `utime` stamps: the only slack is the stamps' resolution (1 µs) and
 //!   rounding. A joint that moves while the stamp does not advance (or goes back) is a problem.
 //!   The largest |Δq|/Δt as a fraction of the joint's limit is reported.
+//! - **Collisions of robot states.** Every `ROBOT_STATE` is checked with the `robots` crate
+//!   ([`planner::plan_replay::check_recorded_configuration`]): no self-collision, and, against
+//!   the `MOCAP_SCENE` frame nearest in time (the logger's receive times), no fixed body hit and
+//!   no target object touched except by the links of a hand that a `PLAN` received before the
+//!   state attaches it to (the allowance of the plan replays: the hand closing on its target,
+//!   or holding it). A log without scene frames is checked for self-collision only. This holds
+//!   with `--motion-only` too.
 //! - **Plans.** Every `PLAN` is replayed ([`planner::plan_replay::replay_plan`]) from the
 //!   robot state and the scene frame received last before it; then again against every scene
 //!   frame received while it executes (after the `PLAN`, until the executor's `DONE`,
@@ -27,7 +34,7 @@
 //!
 //! One line per problem on stdout, then a summary line; exit status 1 when there is a problem.
 
-use std::collections::HashSet;
+use std::collections::{BTreeSet, HashMap, HashSet};
 use std::path::Path;
 
 use lcmtypes::grasp::{Body, ExecutorStatus, MocapScene, Plan, RobotState};
@@ -49,10 +56,21 @@ pub const MAX_FRAMES_PER_PLAN: usize = 16;
 const MAX_LINES_PER_KIND: usize = 50;
 
 /// One decoded entry of the log.
+#[derive(Clone)]
 struct Entry {
     line: usize,
     channel: String,
+    /// When the logger received it (µs), if the log says.
+    utime: Option<i64>,
     msg: Value,
+}
+
+impl Entry {
+    /// When it happened (µs): the logger's receive time, which puts the messages of every
+    /// process on one clock, else the message's own stamp.
+    fn time(&self) -> Option<i64> {
+        self.utime.or_else(|| self.msg["utime"].as_i64())
+    }
 }
 
 /// Problems, printed as they are found (at most [`MAX_LINES_PER_KIND`] of a kind).
@@ -61,12 +79,14 @@ struct Problems {
     count: usize,
     state_lines: usize,
     motion_lines: usize,
+    collision_lines: usize,
 }
 
 #[derive(Clone, Copy)]
 enum Kind {
     State,
     Motion,
+    Collision,
     Plan,
 }
 
@@ -76,6 +96,7 @@ impl Problems {
         let printed = match kind {
             Kind::State => &mut self.state_lines,
             Kind::Motion => &mut self.motion_lines,
+            Kind::Collision => &mut self.collision_lines,
             Kind::Plan => {
                 println!("{line}");
                 return;
@@ -135,11 +156,13 @@ pub fn check_plans(
         entries.push(Entry {
             line: n,
             channel: entry["channel"].as_str().unwrap_or("").to_string(),
+            utime: entry["utime"].as_i64(),
             msg: msg.clone(),
         });
     }
     let mut problems = Problems::default();
     let states = check_states(&robot, &entries, &mut problems);
+    let collisions = check_state_collisions(&robot, &entries, &mut problems)?;
 
     let (mut scene, mut state): (Option<MocapScene>, Option<RobotState>) = (None, None);
     let (mut checked, mut failed) = (0, 0);
@@ -310,12 +333,16 @@ pub fn check_plans(
     println!(
         "check-plans: {} problems; {checked} plans replayed ({failed} with problems), {during} \
          scene frames during their execution, {replayed_frames} replayed besides the planning \
-         frames; {} robot states, {} consecutive pairs (dt {}..{} ms), {fastest}",
+         frames; {} robot states, {} consecutive pairs (dt {}..{} ms), {fastest}; {} robot \
+         states checked for collisions, {} of them against the nearest of {} scene frames",
         problems.count,
         states.states,
         states.pairs,
         ms(states.min_dt_us),
         ms(states.max_dt_us),
+        collisions.states,
+        collisions.against_scene,
+        collisions.frames,
     );
     if problems.count > 0 {
         return Err(crate::Error::InvalidInput(format!(
@@ -428,6 +455,126 @@ fn check_states(robot: &robots::Robot, entries: &[Entry], problems: &mut Problem
         previous = Some((state.utime, q));
     }
     summary
+}
+
+/// What the collision check of the robot states covered.
+#[derive(Default)]
+struct CollisionSummary {
+    /// Robot states checked (those that could be read).
+    states: usize,
+    /// Of them, checked against a scene frame too.
+    against_scene: usize,
+    /// Scene frames in the log.
+    frames: usize,
+}
+
+/// Every robot state free of self-collision, and of collision with the scene frame nearest
+/// in time (see the module documentation).
+fn check_state_collisions(
+    robot: &robots::Robot,
+    entries: &[Entry],
+    problems: &mut Problems,
+) -> crate::Result<CollisionSummary> {
+    use planner::plan_replay::{check_recorded_configuration, grasps_of, FrameBodies};
+    let mut frames: Vec<(i64, &Entry)> = entries
+        .iter()
+        .filter(|e| e.channel == "MOCAP_SCENE")
+        .filter_map(|e| Some((e.time()?, e)))
+        .collect();
+    // Stable: frames received at the same time keep their order in the log.
+    frames.sort_by_key(|(t, _)| *t);
+    let mut summary = CollisionSummary {
+        frames: frames.len(),
+        ..CollisionSummary::default()
+    };
+    let mut shapes = HashMap::new();
+    let no_scene = FrameBodies::default();
+    // The frame whose bodies are built (its index in `frames`), or the frame that could not be
+    // read (reported once, then the states near it are checked for self-collision only).
+    let mut built: Option<(usize, Option<FrameBodies>)> = None;
+    let mut grasps: BTreeSet<(String, String)> = BTreeSet::new();
+    for e in entries {
+        if e.channel == "PLAN" {
+            // A plan that cannot be read is the plan replay's to report.
+            if let Ok(steps) = serde_json::from_value::<Plan>(e.msg.clone())
+                .map_err(|err| err.to_string())
+                .and_then(|p| messages::steps_of(&p))
+            {
+                grasps.extend(grasps_of(&steps));
+            }
+            continue;
+        }
+        if e.channel != "ROBOT_STATE" {
+            continue;
+        }
+        // States that cannot be read are check_states' to report.
+        let Ok(state) = serde_json::from_value::<RobotState>(e.msg.clone()) else {
+            continue;
+        };
+        let Ok(q) = messages::configuration_of(robot, &state) else {
+            continue;
+        };
+        summary.states += 1;
+        let at = format!("ROBOT_STATE utime {}", state.utime);
+        let nearest = e.time().and_then(|t| nearest_frame(&frames, t));
+        let (bodies, frame_note) = match nearest {
+            None => (&no_scene, String::new()),
+            Some(k) => {
+                if built.as_ref().is_none_or(|(b, _)| *b != k) {
+                    let bodies = serde_json::from_value::<MocapScene>(frames[k].1.msg.clone())
+                        .map_err(|err| err.to_string())
+                        .and_then(|m| messages::scene_of(&m).map_err(|err| err.to_string()))
+                        .and_then(|sc| {
+                            FrameBodies::new(&sc, &mut shapes).map_err(|err| err.to_string())
+                        });
+                    let bodies = match bodies {
+                        Ok(b) => Some(b),
+                        Err(err) => {
+                            problems.report(
+                                Kind::Collision,
+                                format!(
+                                    "MOCAP_SCENE (log line {}): cannot be checked against: {err}",
+                                    frames[k].1.line + 1
+                                ),
+                            );
+                            None
+                        }
+                    };
+                    built = Some((k, bodies));
+                }
+                match built.as_ref().and_then(|(_, b)| b.as_ref()) {
+                    Some(b) => {
+                        summary.against_scene += 1;
+                        let (t, f) = frames[k];
+                        let dt = e.time().map_or(0, |s| t - s) as f64 * 1e-6;
+                        let seq = f.msg["seq"].as_i64().unwrap_or(-1);
+                        (
+                            b,
+                            format!(" (scene frame seq {seq}, {dt:+.3} s from the state)"),
+                        )
+                    }
+                    None => (&no_scene, String::new()),
+                }
+            }
+        };
+        if let Some(p) = check_recorded_configuration(robot, bodies, &q, &grasps)? {
+            problems.report(Kind::Collision, format!("{at}: {p}{frame_note}"));
+        }
+    }
+    Ok(summary)
+}
+
+/// The index in `frames` (sorted by time) of the frame nearest to `t`; the earlier on a tie.
+fn nearest_frame(frames: &[(i64, &Entry)], t: i64) -> Option<usize> {
+    let after = frames.partition_point(|(ft, _)| *ft < t);
+    let candidates = [
+        after.checked_sub(1),
+        (after < frames.len()).then_some(after),
+    ];
+    candidates
+        .into_iter()
+        .flatten()
+        .min_by_key(|&k| (frames[k].0 - t).unsigned_abs())
 }
 
 /// How the executor took a plan: the log index where its execution window ends (exclusive),
@@ -569,6 +716,7 @@ mod tests {
         Entry {
             line: 0,
             channel: "ROBOT_STATE".into(),
+            utime: Some(utime),
             msg: serde_json::to_value(m).unwrap(),
         }
     }
@@ -606,6 +754,146 @@ mod tests {
         check_states(&robot, &too_fast, &mut problems);
         // 1 % over the limit; beyond the upper limit; a jump with no time between the stamps.
         assert_eq!(problems.count, 3);
+    }
+
+    /// A scene frame with the robot base at the origin and `bodies` (name, kind, model, pose),
+    /// received at `utime`.
+    fn frame_entry(utime: i64, seq: i64, bodies: &[(&str, i8, &str, robots::Pose)]) -> Entry {
+        let pose = |p: &robots::Pose| {
+            let (t, q) = (p.translation.vector, p.rotation.quaternion());
+            lcmtypes::grasp::Pose {
+                position: [t.x, t.y, t.z],
+                orientation: [q.w, q.i, q.j, q.k],
+            }
+        };
+        let mut all = vec![Body {
+            name: "robot".into(),
+            kind: Body::KIND_ROBOT_BASE,
+            pose: pose(&robots::Pose::identity()),
+            model: "hrp2".into(),
+        }];
+        all.extend(bodies.iter().map(|(name, kind, model, p)| Body {
+            name: name.to_string(),
+            kind: *kind,
+            pose: pose(p),
+            model: model.to_string(),
+        }));
+        let m = MocapScene {
+            utime,
+            seq,
+            num_bodies: all.len() as i32,
+            bodies: all,
+            ..Default::default()
+        };
+        Entry {
+            line: 0,
+            channel: "MOCAP_SCENE".into(),
+            utime: Some(utime),
+            msg: serde_json::to_value(m).unwrap(),
+        }
+    }
+
+    /// A plan whose one step attaches `object` to `hand`, received at `utime`.
+    fn attach_entry(utime: i64, hand: &str, object: &str) -> Entry {
+        let step = plan::Step::of_kind(plan::Action::Attach {
+            hand: hand.into(),
+            object: object.into(),
+        });
+        let m = Plan {
+            utime,
+            plan_id: 1,
+            num_steps: 1,
+            steps: vec![lcmtypes::plan_message::step_message(&step)],
+            ..Default::default()
+        };
+        Entry {
+            line: 0,
+            channel: "PLAN".into(),
+            utime: Some(utime),
+            msg: serde_json::to_value(m).unwrap(),
+        }
+    }
+
+    fn collisions(robot: &robots::Robot, entries: &[Entry]) -> (usize, CollisionSummary) {
+        let mut problems = Problems::default();
+        let s = check_state_collisions(robot, entries, &mut problems).unwrap();
+        (problems.count, s)
+    }
+
+    #[test]
+    fn robot_states_in_collision_with_themselves_or_the_scene_are_problems() {
+        let robot = robots::load_robot("hrp2").unwrap();
+        let home = robot.named_pose("home").unwrap();
+        // The right arm through the chest (five of its links hit the chest).
+        let mut through = home.clone();
+        for (joint, v) in [
+            ("r_shoulder_yaw", 1.5),
+            ("r_elbow", -2.0),
+            ("r_shoulder_roll", 0.1),
+        ] {
+            through[robot.model.dof_id(joint).unwrap()] = v;
+        }
+        // No scene frame in the log: self-collision only.
+        let (count, s) = collisions(
+            &robot,
+            &[
+                state_entry(&robot, 0, &home),
+                state_entry(&robot, 10_000, &through),
+            ],
+        );
+        assert_eq!((count, s.states, s.against_scene, s.frames), (1, 2, 0, 0));
+
+        // object2 in the right hand at home, a box in the left from 0.1 s on.
+        let right = robot.palm_pose("right", &home).unwrap();
+        let left = robot.palm_pose("left", &home).unwrap();
+        let object = ("object2", Body::KIND_TARGET_OBJECT, "object2", right);
+        let frames = [
+            frame_entry(0, 1, &[object]),
+            frame_entry(
+                100_000,
+                2,
+                &[
+                    object,
+                    ("box", Body::KIND_OBSTACLE, "obstacle_box_small", left),
+                ],
+            ),
+        ];
+        let state = |t: i64| state_entry(&robot, t, &home);
+        // Before any plan grasps it, the hand touching the object is a collision.
+        let (count, s) = collisions(&robot, &[frames[0].clone(), state(1_000)]);
+        assert_eq!((count, s.states, s.against_scene, s.frames), (1, 1, 1, 1));
+        // A plan attaching it to the right hand allows it; not to the left one.
+        let (count, _) = collisions(
+            &robot,
+            &[
+                frames[0].clone(),
+                attach_entry(500, "right", "object2"),
+                state(1_000),
+            ],
+        );
+        assert_eq!(count, 0);
+        let (count, _) = collisions(
+            &robot,
+            &[
+                frames[0].clone(),
+                attach_entry(500, "left", "object2"),
+                state(1_000),
+            ],
+        );
+        assert_eq!(count, 1);
+        // The box is in the frame nearest to 0.06 s and 0.2 s, not to 0.04 s.
+        let (count, s) = collisions(
+            &robot,
+            &[
+                attach_entry(0, "right", "object2"),
+                frames[0].clone(),
+                state(40_000),
+                state(60_000),
+                frames[1].clone(),
+                state(200_000),
+            ],
+        );
+        assert_eq!((count, s.states, s.against_scene, s.frames), (2, 3, 3, 2));
     }
 
     #[test]

@@ -225,8 +225,6 @@ fn bad_states_are_errors_and_change_nothing() {
         state(&[("r_elbow", f64::NAN)], &[]),
         state(&[("r_elbow", f64::INFINITY)], &[]),
         state(&[("r_elbow", 0.1)], &[("tentacle", "object1")]),
-        state(&[("r_elbow", 0.1)], &[("right", "object9")]),
-        state(&[("r_elbow", 0.1)], &[("right", "hrp2")]),
         RobotStateInput {
             robot: "puma560_barrett".into(),
             ..state(&[("r_elbow", 0.1)], &[])
@@ -251,6 +249,161 @@ fn bad_states_are_errors_and_change_nothing() {
         Err(Error::UnknownJoint { .. })
     ));
     assert!(w.step(f64::NAN).is_err());
+}
+
+/// Every body's pose, by name.
+fn poses(world: &SimWorld) -> Vec<(String, Pose)> {
+    world
+        .bodies()
+        .iter()
+        .map(|b| (b.name.clone(), *b.pose()))
+        .collect()
+}
+
+#[test]
+fn attaching_an_unknown_name_is_refused_and_the_world_goes_on() {
+    let mut w = trash_can_world(FallModel::default());
+    let mocap = Mocap::new(MocapOptions::default()).unwrap();
+    let before = poses(&w);
+    let palm0 = w.palm_pose("right").unwrap();
+    // The right hand "holds" ghost_object: refused, reported once, and the arm still moves.
+    let e = w
+        .apply_robot_state(&state(
+            &[("r_elbow", -0.6)],
+            &[("right_hand", "ghost_object"), ("left_hand", "")],
+        ))
+        .unwrap();
+    assert_eq!(
+        e,
+        vec![WorldEvent::AttachRefused {
+            hand: "right".into(),
+            object: "ghost_object".into(),
+            why: AttachRefusal::NoSuchBody,
+        }]
+    );
+    assert_eq!(AttachRefusal::NoSuchBody.to_string(), "no such body");
+    let palm1 = w.palm_pose("right").unwrap();
+    assert!((palm1.translation.vector - palm0.translation.vector).norm() > 0.01);
+    // The following states repeat the claim: no new report, and every one of them applies
+    // (the robot keeps moving, the left hand takes object 2 and carries it).
+    let frame0 = mocap.capture(&w, 0).unwrap();
+    let mut taken = false;
+    for k in 1..=10 {
+        let elbow = -0.6 - 0.05 * k as f64;
+        let e = w
+            .apply_robot_state(&state(
+                &[("r_elbow", elbow), ("l_elbow", elbow)],
+                &[("right_hand", "ghost_object"), ("left_hand", "object2")],
+            ))
+            .unwrap();
+        assert!(
+            e.iter()
+                .all(|e| !matches!(e, WorldEvent::AttachRefused { .. })),
+            "{e:?}"
+        );
+        taken |= e.contains(&WorldEvent::Grasped {
+            object: "object2".into(),
+            hand: "left".into(),
+        });
+        assert_eq!(
+            w.joint_positions().unwrap()[w.robot().unwrap().model.dof_id("r_elbow").unwrap()],
+            elbow
+        );
+        assert!(matches!(
+            w.body("object2").unwrap().motion(),
+            Motion::Held { .. }
+        ));
+    }
+    assert!(taken);
+    // The scene updates: the carried object moved in the frames; nothing else did.
+    let frame = mocap.capture(&w, 11).unwrap();
+    let at = |f: &Frame, name: &str| f.bodies.iter().find(|b| b.name == name).unwrap().pose;
+    assert!(!close(
+        &at(&frame, "object2"),
+        &at(&frame0, "object2"),
+        1e-6
+    ));
+    for (name, pose) in &before {
+        if name != "object2" {
+            assert!(
+                close(w.body(name).unwrap().pose(), pose, 1e-15),
+                "{name} moved"
+            );
+        }
+    }
+    // Let go, then claimed again: a new claim, reported again.
+    w.apply_robot_state(&state(&[], &[("right_hand", "")]))
+        .unwrap();
+    let e = w
+        .apply_robot_state(&state(&[], &[("right_hand", "ghost_object")]))
+        .unwrap();
+    assert!(e
+        .iter()
+        .any(|e| matches!(e, WorldEvent::AttachRefused { .. })));
+}
+
+#[test]
+fn attaching_a_fixed_body_is_refused_and_it_stays_put() {
+    let mut w = trash_can_world(FallModel::default());
+    let mocap = Mocap::new(MocapOptions::default()).unwrap();
+    let table = *w.body("table").unwrap().pose();
+    for (name, why) in [
+        ("table", "a table is fixed"),
+        ("box", "an obstacle is fixed"),
+        ("trash_can", "a container is fixed"),
+        ("hrp2", "the robot base is fixed"),
+    ] {
+        let kind = w.body(name).unwrap().kind;
+        let e = w
+            .apply_robot_state(&state(&[("r_elbow", -0.6)], &[("right", name)]))
+            .unwrap();
+        assert_eq!(
+            e,
+            vec![WorldEvent::AttachRefused {
+                hand: "right".into(),
+                object: name.into(),
+                why: AttachRefusal::Fixed(kind),
+            }]
+        );
+        assert_eq!(AttachRefusal::Fixed(kind).to_string(), why);
+        // The arm moves while "holding" it; the body does not follow.
+        let mut last = None;
+        for k in 1..=5 {
+            let e = w
+                .apply_robot_state(&state(
+                    &[
+                        ("r_elbow", -0.6 - 0.1 * k as f64),
+                        ("r_shoulder_pitch", -0.1 * k as f64),
+                    ],
+                    &[("right", name)],
+                ))
+                .unwrap();
+            assert!(e.is_empty(), "{e:?}");
+            assert_eq!(w.body(name).unwrap().motion(), Motion::Resting);
+            let f = mocap.capture(&w, k).unwrap();
+            last = Some(f);
+        }
+        let f = last.unwrap();
+        let t = f.bodies.iter().find(|b| b.name == "table").unwrap();
+        assert!(close(&t.pose, &table, 1e-15));
+        assert!(!w.is_falling());
+        w.apply_robot_state(&state(
+            &[("r_elbow", 0.0), ("r_shoulder_pitch", 0.0)],
+            &[("right", "")],
+        ))
+        .unwrap();
+    }
+    // A target object is still taken by the same hand afterwards.
+    let e = w
+        .apply_robot_state(&state(&[], &[("right", "object1")]))
+        .unwrap();
+    assert_eq!(
+        e,
+        vec![WorldEvent::Grasped {
+            object: "object1".into(),
+            hand: "right".into()
+        }]
+    );
 }
 
 #[test]
