@@ -8,9 +8,8 @@
 use executor::joint_space::JointSpace;
 use executor::kinematic_robot::{KinematicRobot, Mode};
 use executor::plan_check::{self, CheckConfig, CheckedPlan, PlanIds, Rejection, StepRef};
-use executor::scene_check::{BodyKind, SceneBody};
 use executor::service::{State, Status};
-use lcmtypes::grasp::{self, Body, ExecutorStatus, MocapScene, Pose, RobotState};
+use lcmtypes::grasp::{self, ExecutorStatus, Pose, RobotState};
 use plan::{Plan, Step};
 
 /// A `PLAN` message with a step of an unknown kind: the steps before it, and it.
@@ -144,35 +143,6 @@ pub fn robot_state(robot: &KinematicRobot, utime: i64) -> RobotState {
         mode: mode_code(robot.mode()),
         ..Default::default()
     }
-}
-
-/// The bodies of a `MOCAP_SCENE` message, for the scene check.
-///
-/// # Errors
-///
-/// A sentence naming the first body with an unknown kind or a bad pose.
-pub fn scene_bodies(m: &MocapScene) -> Result<Vec<SceneBody>, String> {
-    m.bodies
-        .iter()
-        .map(|b| {
-            let kind = match b.kind {
-                Body::KIND_ROBOT_BASE => BodyKind::RobotBase,
-                Body::KIND_TARGET_OBJECT => BodyKind::TargetObject,
-                Body::KIND_OBSTACLE => BodyKind::Obstacle,
-                Body::KIND_TABLE => BodyKind::Table,
-                Body::KIND_CONTAINER => BodyKind::Container,
-                k => return Err(format!("scene body '{}' has an unknown kind {k}", b.name)),
-            };
-            let pose = scene::scene::pose_from_parts(&b.pose.position, &b.pose.orientation)
-                .map_err(|r| format!("scene body '{}': {r}", b.name))?;
-            Ok(SceneBody {
-                name: b.name.clone(),
-                kind,
-                model: b.model.clone(),
-                pose,
-            })
-        })
-        .collect()
 }
 
 /// What the status channel says of the authentication: the refusals counted, by reason, and

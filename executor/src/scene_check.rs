@@ -23,49 +23,20 @@ use std::collections::HashMap;
 use parry3d_f64::bounding_volume::Aabb;
 use plan::Kind;
 use robots::{Environment, Pose, Robot};
+use scene::BodyKind;
 
 use crate::envelope::{Path, PathProblem, Violation};
 use crate::plan_check::CheckedPlan;
 
-/// What a body of the scene is (the message's `KIND_*`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BodyKind {
-    /// The robot's base: where the robot stands.
-    RobotBase,
-    /// An object that may be grasped and carried.
-    TargetObject,
-    /// An obstacle.
-    Obstacle,
-    /// The table.
-    Table,
-    /// A container (the trash can).
-    Container,
-}
-
-impl BodyKind {
-    /// The kind in words, for refusals.
-    pub fn name(self) -> &'static str {
-        match self {
-            BodyKind::RobotBase => "the robot base",
-            BodyKind::TargetObject => "a target object",
-            BodyKind::Obstacle => "an obstacle",
-            BodyKind::Table => "a table",
-            BodyKind::Container => "a container",
-        }
+/// A kind in words, for refusals.
+fn kind_name(kind: BodyKind) -> &'static str {
+    match kind {
+        BodyKind::RobotBase => "the robot base",
+        BodyKind::TargetObject => "a target object",
+        BodyKind::Obstacle => "an obstacle",
+        BodyKind::Table => "a table",
+        BodyKind::Container => "a container",
     }
-}
-
-/// One body of a scene frame, as received (world frame).
-#[derive(Debug, Clone)]
-pub struct SceneBody {
-    /// Its name.
-    pub name: String,
-    /// Its kind.
-    pub kind: BodyKind,
-    /// Its object model's name (`robots::load_object`).
-    pub model: String,
-    /// Its pose in the world.
-    pub pose: Pose,
 }
 
 /// A scene frame ready for checks: every body but the robot base, in the robot's frame.
@@ -99,21 +70,25 @@ impl SceneBuilder {
         SceneBuilder::default()
     }
 
-    /// The scene of a frame stamped `utime`.
+    /// The scene of a frame stamped `utime` (as read by [`scene::message::scene_of`]).
     ///
     /// # Errors
     ///
-    /// A sentence naming the problem: no robot base, or a model that does not load.
-    pub fn build(&mut self, utime: i64, bodies: &[SceneBody]) -> Result<Scene, String> {
-        let base = bodies
-            .iter()
-            .find(|b| b.kind == BodyKind::RobotBase)
-            .ok_or("the scene has no robot base")?;
-        let to_robot = base.pose.inverse();
+    /// A sentence naming the problem: no robot base, a bad pose, or a model that does not
+    /// load.
+    pub fn build(&mut self, utime: i64, frame: &scene::Scene) -> Result<Scene, String> {
+        let to_robot = frame.robot_base().map_err(|e| e.to_string())?.inverse();
         let mut names = Vec::new();
         let mut kinds = Vec::new();
         let mut placed = Vec::new();
-        for b in bodies.iter().filter(|b| b.kind != BodyKind::RobotBase) {
+        for b in frame
+            .bodies
+            .iter()
+            .filter(|b| b.kind != BodyKind::RobotBase)
+        {
+            let pose = b
+                .pose()
+                .map_err(|e| format!("scene body '{}': {e}", b.name))?;
             let model = match self.models.get(&b.model) {
                 Some(m) => m,
                 None => {
@@ -122,7 +97,7 @@ impl SceneBuilder {
                     self.models.entry(b.model.clone()).or_insert(m)
                 }
             };
-            placed.push(model.body(&b.name, to_robot * b.pose));
+            placed.push(model.body(&b.name, to_robot * pose));
             names.push(b.name.clone());
             kinds.push(b.kind);
         }
@@ -298,7 +273,7 @@ fn apply_event(
             if scene.kinds[i] != BodyKind::TargetObject {
                 return Err(refuse(format!(
                     "'{object}' is {}, not a target object",
-                    scene.kinds[i].name()
+                    kind_name(scene.kinds[i])
                 )));
             }
             let body = &scene.env.bodies()[i];
@@ -411,4 +386,112 @@ fn collision_at(
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::envelope::{EnvelopeConfig, Path};
+    use crate::joint_space::JointSpace;
+    use crate::plan_check::{self, CheckConfig};
+    use plan::{Action, Plan, Step, Trajectory};
+
+    /// HRP2 at home in the trash-can scene.
+    fn setup() -> (Robot, JointSpace, Scene, Vec<f64>) {
+        let robot = robots::load_robot("hrp2").unwrap();
+        let space = JointSpace::from_robot(&robot).unwrap();
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../planner/scenes/trash_can.toml");
+        let frame = scene::Scene::read(&file).unwrap();
+        let scene = SceneBuilder::new().build(1, &frame).unwrap();
+        let home = robot.named_pose("home").unwrap();
+        (robot, space, scene, home)
+    }
+
+    fn check(steps: Vec<Step>) -> Result<(), PathProblem> {
+        let (robot, space, scene, home) = setup();
+        let p = Plan {
+            plan_id: 1,
+            task_id: 1,
+            steps,
+        };
+        let checked = plan_check::prepare(&p, &space, &CheckConfig::default()).unwrap();
+        let path = Path::build(&checked, &home, &space, &EnvelopeConfig::default()).unwrap();
+        let held = vec![String::new(); space.hands().len()];
+        let cfg = SceneCheckConfig::default();
+        check_plan(
+            &robot,
+            space.hands(),
+            &checked,
+            &path,
+            &scene,
+            0.0,
+            &held,
+            &cfg,
+            None,
+        )
+    }
+
+    /// The right arm from home (shoulder pitch 0.2, elbow -0.6) to `to`, slowly.
+    fn arm(to: [f64; 2]) -> Step {
+        let n = 41;
+        let times: Vec<f64> = (0..n).map(|k| 4.0 * k as f64 / (n - 1) as f64).collect();
+        let positions = times
+            .iter()
+            .map(|t| {
+                let s = (1.0 - (std::f64::consts::PI * t / 4.0).cos()) / 2.0;
+                vec![0.2 + s * (to[0] - 0.2), -0.6 + s * (to[1] + 0.6)]
+            })
+            .collect();
+        Step::new(
+            "arm",
+            Action::Move(Trajectory {
+                joint_names: vec!["r_shoulder_pitch".into(), "r_elbow".into()],
+                times,
+                positions,
+            }),
+        )
+    }
+
+    fn attach(object: &str) -> Step {
+        Step::of_kind(Action::Attach {
+            hand: "right".into(),
+            object: object.into(),
+        })
+    }
+
+    #[test]
+    fn a_clear_motion_passes_and_one_into_the_table_does_not() {
+        assert_eq!(check(vec![arm([0.4, -0.3])]), Ok(()));
+        let p = check(vec![arm([0.0, -0.9])]).unwrap_err();
+        assert!(
+            matches!(&p.violation, Violation::Collision { body, depth, .. } if body == "table" && *depth > 0.001),
+            "{p}"
+        );
+        assert!(
+            p.to_string().starts_with("collision: step 0 (arm) at "),
+            "{p}"
+        );
+    }
+
+    #[test]
+    fn only_a_target_object_within_reach_is_attached() {
+        let r = check(vec![attach("ghost_object")]).unwrap_err();
+        assert_eq!(
+            r.to_string(),
+            "attach: step 0 (attach) at 0.000 s: 'ghost_object' is not a body of the scene"
+        );
+        let r = check(vec![attach("table")]).unwrap_err();
+        assert!(
+            r.to_string()
+                .ends_with("'table' is a table, not a target object"),
+            "{r}"
+        );
+        let r = check(vec![attach("object1")]).unwrap_err();
+        assert!(
+            r.to_string()
+                .contains("m from the right palm (reach 0.05 m)"),
+            "{r}"
+        );
+    }
 }

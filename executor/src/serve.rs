@@ -542,8 +542,9 @@ impl Checker {
             let wait = next_recheck.saturating_duration_since(Instant::now());
             match inputs.recv_timeout(wait) {
                 Ok(ToCheck::Scene(m)) => {
-                    match crate::messages::scene_bodies(&m)
-                        .and_then(|bodies| builder.build(m.utime, &bodies))
+                    match scene::message::scene_of(&m)
+                        .map_err(|e| e.to_string())
+                        .and_then(|frame| builder.build(m.utime, &frame))
                     {
                         Ok(scene) => latest = Some((scene, Instant::now())),
                         Err(e) => {

@@ -8,7 +8,7 @@ use plan::Step;
 use planner::task::{Goal, Task};
 use planner::task_plan::Destination;
 use planner::task_plan::TaskPlan;
-use scene::scene::{BodyKind, Scene, SceneBody};
+use scene::scene::Scene;
 
 /// The steps of a plan message; an error names the first step that is malformed.
 pub fn steps_of(plan: &Plan) -> Result<Vec<Step>, String> {
@@ -78,35 +78,9 @@ pub fn pose_of(p: &lcmtypes::grasp::Pose) -> Result<robots::Pose, String> {
     scene::scene::pose_from_parts(&p.position, &p.orientation)
 }
 
-/// A motion-capture frame as a scene; a body with a bad pose or an unknown kind is an error
-/// naming it.
+/// A motion-capture frame as a scene ([`scene::message::scene_of`]).
 pub fn scene_of(m: &lcmtypes::grasp::MocapScene) -> crate::Result<Scene> {
-    use lcmtypes::grasp::Body;
-    let mut bodies = Vec::new();
-    for b in &m.bodies {
-        let kind = match b.kind {
-            Body::KIND_ROBOT_BASE => BodyKind::RobotBase,
-            Body::KIND_TARGET_OBJECT => BodyKind::TargetObject,
-            Body::KIND_OBSTACLE => BodyKind::Obstacle,
-            Body::KIND_TABLE => BodyKind::Table,
-            Body::KIND_CONTAINER => BodyKind::Container,
-            k => {
-                return Err(crate::Error::InvalidInput(format!(
-                    "scene body '{}' has an unknown kind {k}",
-                    b.name
-                )))
-            }
-        };
-        let pose = pose_of(&b.pose)
-            .map_err(|r| crate::Error::InvalidInput(format!("scene body '{}': {r}", b.name)))?;
-        bodies.push(SceneBody::new(&b.name, kind, &b.model, &pose));
-    }
-    let scene = Scene {
-        bodies,
-        place_target: None,
-    };
-    scene.check()?;
-    Ok(scene)
+    Ok(scene::message::scene_of(m)?)
 }
 
 /// A task request as the planner's task; an unknown kind or a bad place pose is an error

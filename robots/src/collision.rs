@@ -467,10 +467,12 @@ fn aabb_distance(a: &Aabb, b: &Aabb) -> f64 {
 pub const GRAZE_TOLERANCE: f64 = 0.001;
 
 /// How deep `a` at `pose_a` and `b` at `pose_b` reach into each other (m; 0 when they do not
-/// touch, or when the depth cannot be computed for this pair of shapes).
+/// touch). When the depth cannot be computed for this pair of shapes it is infinite: a caller
+/// that tolerates a graze then still counts the contact as a collision.
 pub fn penetration_depth(a: &SharedShape, pose_a: &Pose, b: &SharedShape, pose_b: &Pose) -> f64 {
-    query::contact(pose_a, a.as_ref(), pose_b, b.as_ref(), 0.0)
-        .ok()
-        .flatten()
-        .map_or(0.0, |c| (-c.dist).max(0.0))
+    match query::contact(pose_a, a.as_ref(), pose_b, b.as_ref(), 0.0) {
+        Ok(Some(c)) => (-c.dist).max(0.0),
+        Ok(None) => 0.0,
+        Err(_) => f64::INFINITY,
+    }
 }

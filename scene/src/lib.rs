@@ -6,11 +6,14 @@
 //! - [`scene_generator`]: the paper's random benchmark scenes (section IV-A).
 //! - [`object_follow`]: how an object moves with the hands that hold it, the one rule of the
 //!   stack (the planner's plan replay, the pictures of a plan and the sim bridge use it).
+//! - `message` (feature `messages`): a `grasp.mocap_scene_t` message as a scene.
 //! - [`error`]: the crate's one error type.
 
 #![warn(missing_docs)]
 
 pub mod error;
+#[cfg(feature = "messages")]
+pub mod message;
 pub mod object_follow;
 pub mod scene;
 pub mod scene_generator;

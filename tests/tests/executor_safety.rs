@@ -235,12 +235,18 @@ impl State {
             .1
     }
 
-    /// The largest |Δq| of any joint from `other`, and the joint.
+    /// The largest |Δq| of any joint from `other`, and the joint (the first joint when none
+    /// moved).
     fn distance(&self, other: &State) -> (f64, String) {
+        let first = self
+            .joints
+            .first()
+            .map(|(n, _)| n.clone())
+            .unwrap_or_default();
         self.joints
             .iter()
             .map(|(n, q)| ((q - other.joint(n)).abs(), n.clone()))
-            .fold((0.0, String::new()), |a, b| if b.0 > a.0 { b } else { a })
+            .fold((0.0, first), |a, b| if b.0 > a.0 { b } else { a })
     }
 }
 

@@ -6,7 +6,8 @@
 //! `lcm-logger`, passes `planner check-plans`. Everything runs authenticated with the test key
 //! (`$GRASP_STACK_KEY_FILE`): the planner plans only from the executor's and the sim bridge's
 //! signed state and scene, and its plans, checked on host B by `lcmtool echo --verify`, are
-//! signed.
+//! signed; a plan forged on host A (unsigned, or signed with another key) is refused by host
+//! B's executor and counted.
 
 use std::process::Stdio;
 use std::time::{Duration, Instant};
@@ -174,4 +175,63 @@ fn planner_and_executor_on_two_hosts() {
     // of their execution.
     let checked = check_log(&recorder.finish());
     assert!(checked.contains("check-plans: 0 problems;"), "{checked}");
+    // Then (after the log, whose replay of every plan would count them) a plan forged on host
+    // A, unsigned and signed with another key: what any host the multicast reaches with ttl=1
+    // can send. Host B's executor refuses both before it checks anything, and counts them.
+    let forged = r#"{"utime":0,"plan_id":99,"task_id":99,"num_steps":1,"steps":[{"step":0,"label":"forged","trajectory":{"num_joints":1,"joint_names":["r_shoulder_pitch"],"num_points":2,"times":[0.0,1.0],"positions":[[0.2],[0.3]]},"hand":"","object":""}]}"#;
+    let other_key = tempfile::tempdir().unwrap();
+    let other_key = other_key.path().join("other.key");
+    command_ok(host_a.command(built_bin("lcmtool")).args([
+        "keygen",
+        "--out",
+        other_key.to_str().unwrap(),
+    ]));
+    for how in [
+        vec!["--insecure"],
+        vec!["--key-file", other_key.to_str().unwrap()],
+    ] {
+        command_ok(
+            host_a
+                .command(built_bin("lcmtool"))
+                .env_remove(auth::KEY_ENV)
+                .args(["pub", "--lcm-url", URL])
+                .args(&how)
+                .args(["PLAN", "plan_t", forged]),
+        );
+    }
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let mut counted = false;
+    while Instant::now() < deadline && !counted {
+        let Ok(line) = out.recv_timeout(Duration::from_millis(200)) else {
+            continue;
+        };
+        let v: Value = serde_json::from_str(&line).unwrap_or(Value::Null);
+        if v["channel"] != "EXECUTOR_STATUS" {
+            continue;
+        }
+        assert_ne!(
+            v["msg"]["plan_id"], 99,
+            "the forged plan reached the executor: {v}"
+        );
+        let count = |reason: &str| {
+            let reasons = v["msg"]["refused_reasons"]
+                .as_array()
+                .cloned()
+                .unwrap_or_default();
+            let counts = v["msg"]["refused_counts"]
+                .as_array()
+                .cloned()
+                .unwrap_or_default();
+            reasons
+                .iter()
+                .position(|r| r == reason)
+                .and_then(|i| counts.get(i).and_then(Value::as_i64))
+                .unwrap_or(0)
+        };
+        counted = count("unsigned") >= 1 && count("bad tag") >= 1;
+    }
+    assert!(
+        counted,
+        "host B's executor did not count the forged plans as refused"
+    );
 }

@@ -845,7 +845,8 @@ mod tests {
 
         // object2 in the right hand at home, a box in the left from 0.1 s on.
         let right = robot.palm_pose("right", &home).unwrap();
-        let left = robot.palm_pose("left", &home).unwrap();
+        // The box at the left hand link's frame: well into the hand, not a graze at its palm.
+        let left = robot.model.fk(&home).unwrap()[robot.model.link_id("l_hand").unwrap()];
         let object = ("object2", Body::KIND_TARGET_OBJECT, "object2", right);
         let frames = [
             frame_entry(0, 1, &[object]),
