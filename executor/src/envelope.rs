@@ -221,11 +221,11 @@ pub struct Path {
 
 impl Path {
     /// Joins `plan`'s steps from the configuration `q0` into one path and checks it (see the
-    /// module's documentation). The acceleration at knot k, per joint, is the second divided
-    /// difference `2 (v_k − v_{k−1}) / (Δt_{k−1} + Δt_k)` of the segments around it, with the
-    /// robot at rest (v = 0, Δt = 0) before the first knot and after the last: for a path
-    /// sampled from a smooth motion it is that motion's acceleration, and it is what a
-    /// trapezoidal profile keeps within its limit at any sampling.
+    /// module's documentation). The acceleration at knot k, per joint, is
+    /// [`plan::check::knot_acceleration`] of the segments around it (their second divided
+    /// difference, the velocity change spread over 0.1 s at most: the robot's velocity changes
+    /// within one tick at a knot, so long segments must not hide a reversal), with the robot at
+    /// rest (v = 0, Δt = 0) before the first knot and after the last.
     ///
     /// # Errors
     ///
@@ -341,11 +341,8 @@ impl Path {
                 } else {
                     segment(k - 1, j)
                 };
-                let span = dt_before + dt_after;
-                if span <= 0.0 {
-                    continue;
-                }
-                let a = (2.0 * (v_after - v_before) / span).abs();
+                let a =
+                    plan::check::knot_acceleration(v_before, v_after, dt_before, dt_after).abs();
                 if a > l.acceleration * (1.0 + cfg.relative_tolerance) + 1e-9 {
                     let step = self.knot_steps[(k + 1).min(n - 1)];
                     return Err(EnvelopeError::At(PathProblem {
@@ -434,8 +431,12 @@ impl Path {
 
     /// Configurations along the path from time `from` on, at most `max_step` apart per joint
     /// (rad or m), each with its time and the step it belongs to; the knots are among them.
-    pub fn samples(&self, from: f64, max_step: f64) -> Vec<(f64, usize, Vec<f64>)> {
+    /// At most `limit` of them, the first in time (a bounded re-check builds no more).
+    pub fn samples(&self, from: f64, max_step: f64, limit: usize) -> Vec<(f64, usize, Vec<f64>)> {
         let mut out = Vec::new();
+        if limit == 0 {
+            return out;
+        }
         let n = self.times.len();
         let max_step = if max_step > 0.0 {
             max_step
@@ -461,6 +462,9 @@ impl Path {
                 .fold(0.0, f64::max);
             let pieces = (longest / max_step).ceil().max(1.0) as usize;
             for p in 1..=pieces {
+                if out.len() >= limit {
+                    return out;
+                }
                 let s = s0 + (1.0 - s0) * p as f64 / pieces as f64;
                 let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect();
                 out.push((t0 + s * (t1 - t0), self.knot_steps[k + 1], q));
@@ -520,7 +524,8 @@ mod tests {
         let (mut q, mut qd) = (vec![0.0; 3], vec![0.0; 3]);
         path.at(1.0, &mut q, &mut qd);
         assert!((q[0] - 0.25).abs() < 1e-3);
-        let samples = path.samples(0.0, 0.01);
+        let samples = path.samples(0.0, 0.01, usize::MAX);
+        assert_eq!(path.samples(0.0, 0.01, 7).len(), 7);
         assert!(samples.len() >= 50);
         for w in samples.windows(2) {
             assert!((w[1].2[0] - w[0].2[0]).abs() <= 0.01 + 1e-12);
@@ -557,8 +562,8 @@ mod tests {
 
     #[test]
     fn acceleration_is_checked_across_steps_and_at_rest() {
-        // From rest to 0.5 rad/s at once: 2 · 0.5 / 1 = 1 rad/s² at the first knot, within
-        // the toy limits (a: 4), but a reversal across two steps is not.
+        // From rest to 0.5 rad/s at once: 0.5 / 0.1 = 5 rad/s² at the first knot, within the
+        // toy limits (10), but a reversal across two steps is not.
         let go = traj(&["a"], &[0.0, 1.0], &[&[0.0], &[0.5]]);
         assert!(build(&plan(1, vec![motion("go", go.clone())])).is_ok());
         let fast = traj(&["a"], &[0.0, 0.1], &[&[0.0], &[0.09]]);
@@ -567,6 +572,20 @@ mod tests {
         assert!(
             r.to_string()
                 .starts_with("acceleration: step 0 (f) at 0.000 s: a accelerates at 18"),
+            "{r}"
+        );
+    }
+
+    #[test]
+    fn long_segments_do_not_hide_a_reversal() {
+        // a at its full 1 rad/s for 0.5 s, then back at once: the velocity changes by 2 rad/s
+        // within a tick. Spread over half the two segments (0.5 s) that would be 4 rad/s²,
+        // within the limit (10); spread over the 0.1 s window at most, it is 20.
+        let t = traj(&["a"], &[0.0, 0.5, 1.0], &[&[0.0], &[0.5], &[0.0]]);
+        let r = build(&plan(1, vec![motion("m", t)])).unwrap_err();
+        assert!(
+            r.to_string()
+                .starts_with("acceleration: step 0 (m) at 0.500 s: a accelerates at 20"),
             "{r}"
         );
     }

@@ -80,7 +80,7 @@ pub enum Event {
 
 #[derive(Debug, Clone)]
 struct Run {
-    plan: CheckedPlan,
+    plan: Arc<CheckedPlan>,
     path: Arc<Path>,
     step: usize,
     /// Time on the path (s).
@@ -171,12 +171,12 @@ impl KinematicRobot {
 
     /// The plan being run, if any.
     pub fn plan(&self) -> Option<&CheckedPlan> {
-        self.run.as_ref().map(|r| &r.plan)
+        self.run.as_ref().map(|r| r.plan.as_ref())
     }
 
-    /// The running plan's path and the time on it, if a plan runs.
-    pub fn progress(&self) -> Option<(&Arc<Path>, f64)> {
-        self.run.as_ref().map(|r| (&r.path, r.t))
+    /// The running plan, its path and the time on it, if a plan runs.
+    pub fn progress(&self) -> Option<(&Arc<CheckedPlan>, &Arc<Path>, f64)> {
+        self.run.as_ref().map(|r| (&r.plan, &r.path, r.t))
     }
 
     /// The index of the running step, if a plan runs.
@@ -206,7 +206,9 @@ impl KinematicRobot {
 
     /// Checks `plan` ([`KinematicRobot::check`]), joins it into its path from where the robot
     /// is ([`Path::build`]: the envelope's velocity, acceleration and duration rules) and
-    /// starts it: the first [`advance`] runs its first step from time 0.
+    /// starts it: the first [`advance`] runs its first step from time 0. No collision is
+    /// checked here (there is no scene): the process starts plans with
+    /// [`KinematicRobot::start_checked`], after [`crate::scene_check`].
     ///
     /// [`advance`]: KinematicRobot::advance
     pub fn start(
@@ -242,7 +244,7 @@ impl KinematicRobot {
 
     fn begin(&mut self, plan: CheckedPlan, path: Arc<Path>) {
         self.run = Some(Run {
-            plan,
+            plan: Arc::new(plan),
             path,
             step: 0,
             t: 0.0,
@@ -394,19 +396,19 @@ mod tests {
                 traj(
                     &["a", "b"],
                     &[0.0, 1.0, 3.0],
-                    &[&[0.0, 0.0], &[0.8, 1.0], &[0.0, 1.0]],
+                    &[&[0.0, 0.0], &[0.5, 1.0], &[0.0, 1.0]],
                 ),
             )],
         );
         r.start(prepared(&p), &CheckConfig::default()).unwrap();
         assert_eq!(r.mode(), Mode::Executing);
         r.advance(0.5);
-        assert!(close(r.positions()[0], 0.4) && close(r.positions()[1], 0.5));
-        assert!(close(r.velocities()[0], 0.8) && close(r.velocities()[1], 1.0));
+        assert!(close(r.positions()[0], 0.25) && close(r.positions()[1], 0.5));
+        assert!(close(r.velocities()[0], 0.5) && close(r.velocities()[1], 1.0));
         assert_eq!(r.positions()[2], 0.0);
         r.advance(1.5); // t = 2: midway through the second segment
-        assert!(close(r.positions()[0], 0.4) && close(r.positions()[1], 1.0));
-        assert!(close(r.velocities()[0], -0.4) && close(r.velocities()[1], 0.0));
+        assert!(close(r.positions()[0], 0.25) && close(r.positions()[1], 1.0));
+        assert!(close(r.velocities()[0], -0.25) && close(r.velocities()[1], 0.0));
         let events = r.advance(1.0); // t = 3: the end
         assert_eq!(r.positions(), &[0.0, 1.0, 0.0]);
         assert_eq!(r.velocities(), &[0.0; 3]);

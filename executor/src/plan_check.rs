@@ -174,6 +174,10 @@ pub enum Rejection {
     },
     /// The robot moved, or its hands changed, between the plan's check and its start.
     StateChanged,
+    /// More plans arrived than the executor checks at once: refused unchecked.
+    Overloaded,
+    /// The plan arrived before the last reset: it was sent to a stopped robot.
+    BeforeReset,
 }
 
 impl std::fmt::Display for Rejection {
@@ -240,6 +244,14 @@ impl std::fmt::Display for Rejection {
             StateChanged => write!(
                 f,
                 "the robot's state changed while the plan was checked; plan again from the new state"
+            ),
+            Overloaded => write!(
+                f,
+                "too many plans at once: refused unchecked; send one plan at a time"
+            ),
+            BeforeReset => write!(
+                f,
+                "the plan arrived before the last reset, while the robot was stopped; send it again"
             ),
         }
     }

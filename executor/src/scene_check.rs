@@ -7,6 +7,7 @@
 //! [`SceneCheckConfig::max_step`] apart per joint, as fine as the planner validates):
 //! - no two links of the robot reach into each other deeper than
 //!   [`SceneCheckConfig::tolerance`], but the pairs the robot's allowed-collision list skips;
+//! - no object a hand holds reaches into a body of the scene (it is carried at its grasp);
 //! - no link touches a body of the scene, with these exceptions: an object held at that time
 //!   (it moves with the hand: the scene shows it there) is not checked, nor one the plan let go
 //!   of before (where it falls or rests is not in the scene yet; the next frames show it, and
@@ -132,7 +133,7 @@ pub struct SceneCheckConfig {
     /// Default 0.05.
     pub reach: f64,
     /// The deepest a link may reach into a scene body before it counts as a collision (m).
-    /// Default [`robots::GRAZE_TOLERANCE`] (1 mm): collisions are checked at samples, the
+    /// Default [`robots::GRAZE_TOLERANCE`] (5 mm): collisions are checked at samples, the
     /// planner's and the executor's at different points of the same path, so a path the
     /// planner found free may graze a body between its samples; deeper is refused.
     pub tolerance: f64,
@@ -208,8 +209,8 @@ pub fn check_plan(
         .map(|(i, _)| (path.spans()[i].start, i))
         .collect();
     let hand_links: Vec<usize> = robot.hands.iter().flat_map(|h| h.links.clone()).collect();
-    let samples = path.samples(from, cfg.max_step);
     let limit = budget.unwrap_or(usize::MAX);
+    let samples = path.samples(from, cfg.max_step, limit.saturating_add(1));
     let mut next_event = 0;
     for (n, (t, step, qs)) in samples.iter().enumerate() {
         // The events up to this sample's time change what is held before it is checked.
@@ -361,12 +362,38 @@ fn collision_at(
             });
         }
     }
+    // Held and released objects are not obstacles of the robot's links; only target objects
+    // can be held (a saved state naming the table would otherwise hide the table).
     let skip: Vec<usize> = holdings
         .held
         .keys()
         .chain(&holdings.released)
         .filter_map(|o| scene.body(o))
+        .filter(|&b| scene.kinds[b] == BodyKind::TargetObject)
         .collect();
+    // A held object is carried with its hand: it must not reach into the rest of the scene
+    // (it rests on its support when lifted or set down: a graze, within the tolerance).
+    for (object, (hand, in_palm)) in &holdings.held {
+        let (Some(i), Ok(palm)) = (scene.body(object), robot.palm_pose(hand, q)) else {
+            continue;
+        };
+        let carried = &scene.env.bodies()[i];
+        let pose = palm * in_palm;
+        for b in scene.env.intersecting(&carried.shape, &pose, &skip) {
+            if b == i {
+                continue;
+            }
+            let body = &scene.env.bodies()[b];
+            let depth = robots::penetration_depth(&carried.shape, &pose, &body.shape, &body.pose);
+            if depth > tolerance {
+                return Some(Violation::Collision {
+                    link: format!("{object} (held by {hand})"),
+                    body: scene.names[b].clone(),
+                    depth,
+                });
+            }
+        }
+    }
     for (l, s) in robot.collision.shapes.iter().enumerate() {
         let Some(s) = s else { continue };
         for b in scene.env.intersecting(s, &poses[l], &skip) {
@@ -465,7 +492,7 @@ mod tests {
         assert_eq!(check(vec![arm([0.4, -0.3])]), Ok(()));
         let p = check(vec![arm([0.0, -0.9])]).unwrap_err();
         assert!(
-            matches!(&p.violation, Violation::Collision { body, depth, .. } if body == "table" && *depth > 0.001),
+            matches!(&p.violation, Violation::Collision { body, depth, .. } if body == "table" && *depth > 0.005),
             "{p}"
         );
         assert!(

@@ -102,7 +102,7 @@ pub struct ServeArgs {
     collision_step: f64,
     /// The deepest (m) a link may reach into a scene body before it counts as a collision
     /// (collisions are checked at samples; the planner's fall elsewhere on the same path).
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, default_value_t = robots::GRAZE_TOLERANCE)]
     collision_tolerance: f64,
     /// How far (m) an object's bounding box may be from the palm for the hand to attach it.
     #[arg(long, default_value_t = 0.05)]
@@ -122,23 +122,31 @@ pub struct ServeArgs {
     key: KeyArgs,
 }
 
-/// What the receiving thread passes to the control thread.
+/// What the receiving and checking threads pass to the control thread. Plans and resets carry
+/// the number of their arrival (one count for both), so that a plan that arrived before a
+/// reset is not run after it.
 enum Input {
     /// A plan checked by the checking thread: its path, from the robot's state then.
-    Checked(PlanIds, Box<CheckedResult>),
+    Checked(u64, PlanIds, Box<CheckedResult>),
     BadPlan(String),
+    Reset(u64, String),
+    /// The running plan (this path) must be abandoned: an obstacle moved into it, or the scene
+    /// went stale.
+    Fault(Arc<Path>, String),
+}
+
+/// What the receiving thread passes to the control thread on the stop channel, which the
+/// control thread empties first at every tick: no other input delays a stop.
+enum StopInput {
     Stop(String),
     BadStop(String),
-    Reset(String),
-    /// The running plan (this path) must be abandoned: an obstacle moved into it.
-    Obstacle(Arc<Path>, String),
 }
 
 type CheckedResult = std::result::Result<(CheckedPlan, Arc<Path>, Vec<String>), Rejection>;
 
 /// What the receiving thread passes to the checking thread.
 enum ToCheck {
-    Plan(Box<grasp::Plan>),
+    Plan(u64, Box<grasp::Plan>),
     Scene(Box<MocapScene>),
 }
 
@@ -153,8 +161,8 @@ enum Output {
 struct Snapshot {
     q: Vec<f64>,
     held: Vec<String>,
-    /// The running plan's path and the time on it.
-    run: Option<(Arc<Path>, f64)>,
+    /// The running plan, its path and the time on it: what the running re-check checks.
+    run: Option<(Arc<CheckedPlan>, Arc<Path>, f64)>,
     /// The running plan's id.
     plan_id: Option<i64>,
 }
@@ -226,8 +234,12 @@ pub fn serve(args: ServeArgs) -> Result<()> {
             Error::InvalidInput("no state file: set --state-file, XDG_STATE_HOME or HOME".into())
         })?,
     };
-    let robot = start_robot(&model, &space, &args.start_pose, &state_path)?;
-    let service = Service::new(robot, cfg);
+    let (robot, stopped) = start_robot(&model, &space, &args.start_pose, &state_path)?;
+    let mut service = Service::new(robot, cfg);
+    if !stopped.is_empty() {
+        eprintln!("executor: the stop before the restart still holds ({stopped}); send a signed EXECUTOR_RESET to resume");
+        service.restore_stop(&stopped);
+    }
 
     let lcm = lcm::Lcm::new(args.lcm_url.as_deref())?;
     let plans = lcm.subscribe::<grasp::Plan>(channels::PLAN)?;
@@ -236,6 +248,7 @@ pub fn serve(args: ServeArgs) -> Result<()> {
     let scenes = lcm.subscribe::<MocapScene>(channels::MOCAP_SCENE)?;
 
     let (in_tx, in_rx) = crossbeam_channel::bounded::<Input>(1024);
+    let (stop_tx, stop_rx) = crossbeam_channel::bounded::<StopInput>(64);
     let (check_tx, check_rx) = crossbeam_channel::bounded::<ToCheck>(256);
     let (out_tx, out_rx) = crossbeam_channel::bounded::<Output>(1024);
     let (save_tx, save_rx) = crossbeam_channel::bounded::<(SavedState, bool)>(4);
@@ -266,7 +279,13 @@ pub fn serve(args: ServeArgs) -> Result<()> {
         Box::new(move || publish_loop(&tx_lcm, signer, &out_rx)),
     )?;
     spawn("save", Box::new(move || save_loop(&state_path, &save_rx)))?;
-    let verifier = Verifier::new(&security, Duration::from_secs_f64(args.auth_window));
+    let window = Duration::try_from_secs_f64(args.auth_window).map_err(|_| {
+        Error::InvalidInput(format!(
+            "the authentication window must be a number of seconds, got {}",
+            args.auth_window
+        ))
+    })?;
+    let verifier = Verifier::new(&security, window);
     let rx_report = report.clone();
     let rx_in = in_tx.clone();
     spawn(
@@ -278,7 +297,9 @@ pub fn serve(args: ServeArgs) -> Result<()> {
                 resets,
                 scenes,
             };
-            receive_loop(&lcm, &subs, verifier, &rx_report, &rx_in, &check_tx)
+            receive_loop(
+                &lcm, &subs, verifier, &rx_report, &rx_in, &stop_tx, &check_tx,
+            )
         }),
     )?;
     let checker = Checker {
@@ -304,6 +325,7 @@ pub fn serve(args: ServeArgs) -> Result<()> {
             realtime(priority);
             let io = ControlIo {
                 inputs: &in_rx,
+                stops: &stop_rx,
                 outputs: &out_tx,
                 saves: &save_tx,
                 snapshot: &snapshot,
@@ -376,15 +398,19 @@ fn realtime(priority: i32) {
     }
 }
 
-/// The robot as the state file left it, else at `start_pose`, saying which on stderr.
+/// The robot as the state file left it (and the stop latched then, "" for none), else at
+/// `start_pose`, saying which on stderr.
 fn start_robot(
     model: &robots::Robot,
     space: &JointSpace,
     start_pose: &str,
     path: &std::path::Path,
-) -> Result<KinematicRobot> {
-    let home = || -> Result<KinematicRobot> {
-        KinematicRobot::new(space.clone(), model.named_pose(start_pose)?)
+) -> Result<(KinematicRobot, String)> {
+    let home = || -> Result<(KinematicRobot, String)> {
+        Ok((
+            KinematicRobot::new(space.clone(), model.named_pose(start_pose)?)?,
+            String::new(),
+        ))
     };
     match SavedState::read(path, space) {
         Ok(saved) => {
@@ -394,12 +420,15 @@ fn start_robot(
                 path.display(),
                 saved.utime
             );
-            Ok(KinematicRobot::with_state(
-                space.clone(),
-                q,
-                saved.held_objects,
-                saved.hands_closed,
-            )?)
+            Ok((
+                KinematicRobot::with_state(
+                    space.clone(),
+                    q,
+                    saved.held_objects,
+                    saved.hands_closed,
+                )?,
+                saved.stopped,
+            ))
         }
         Err(e @ StateFileError::Missing(_)) => {
             eprintln!("executor: {e}; starting at the {start_pose} pose");
@@ -430,28 +459,46 @@ fn receive_loop(
     mut verifier: Verifier,
     report: &Mutex<AuthReport>,
     to_control: &Sender<Input>,
+    stops_to_control: &Sender<StopInput>,
     to_check: &Sender<ToCheck>,
 ) -> Result<()> {
-    let gone = |what: &str| Error::Thread {
-        name: "lcm-rx",
-        what: format!("the {what} thread is gone"),
+    // This thread never blocks on another: LCM must be handled on time, so that no stop waits
+    // in its buffers. What a full channel cannot take is dropped and counted.
+    let mut dropped: u64 = 0;
+    let mut drop_one = |what: &str| {
+        dropped += 1;
+        if dropped.is_power_of_two() {
+            tracing::warn!(
+                "receiving faster than the executor handles: {dropped} inputs dropped ({what})"
+            );
+        }
     };
-    let send = |input: Input| to_control.send(input).map_err(|_| gone("control"));
+    let mut arrival: u64 = 0;
     let mut refused_total = 0;
     loop {
         lcm.handle_timeout(Duration::from_millis(100))?;
         // Stops first: they are obeyed whoever sent them.
         for item in subs.stops.receiver().try_iter() {
-            send(match item {
-                Ok(r) => Input::Stop(r.msg.reason),
-                Err(f) => Input::BadStop(describe(&f)),
-            })?;
+            let stop = match item {
+                Ok(r) => StopInput::Stop(r.msg.reason),
+                Err(f) => StopInput::BadStop(describe(&f)),
+            };
+            // A full stop channel holds stops enough: the robot halts all the same.
+            let _ = stops_to_control.try_send(stop);
         }
         let now = lcm::utime_now();
         for item in subs.resets.receiver().try_iter() {
             match item {
                 Ok(r) => match verifier.check(channels::EXECUTOR_RESET, &r.msg, now) {
-                    Ok(()) => send(Input::Reset(r.msg.reason))?,
+                    Ok(()) => {
+                        arrival += 1;
+                        if to_control
+                            .try_send(Input::Reset(arrival, r.msg.reason))
+                            .is_err()
+                        {
+                            drop_one("a reset");
+                        }
+                    }
                     Err(refusal) => refused(&refusal.describe(channels::EXECUTOR_RESET)),
                 },
                 Err(f) => tracing::warn!("bad EXECUTOR_RESET message ignored: {}", describe(&f)),
@@ -472,12 +519,26 @@ fn receive_loop(
         for item in subs.plans.receiver().try_iter() {
             match item {
                 Ok(r) => match verifier.check(channels::PLAN, &r.msg, now) {
-                    Ok(()) => to_check
-                        .send(ToCheck::Plan(Box::new(r.msg)))
-                        .map_err(|_| gone("check"))?,
+                    Ok(()) => {
+                        arrival += 1;
+                        let ids = crate::messages::plan_ids(&r.msg);
+                        if let Err(e) = to_check.try_send(ToCheck::Plan(arrival, Box::new(r.msg))) {
+                            // The checker is behind: the plan is refused unchecked, and says so.
+                            let _ = e;
+                            let refused =
+                                Input::Checked(arrival, ids, Box::new(Err(Rejection::Overloaded)));
+                            if to_control.try_send(refused).is_err() {
+                                drop_one("a plan");
+                            }
+                        }
+                    }
                     Err(refusal) => refused(&refusal.describe(channels::PLAN)),
                 },
-                Err(f) => send(Input::BadPlan(describe(&f)))?,
+                Err(f) => {
+                    if to_control.try_send(Input::BadPlan(describe(&f))).is_err() {
+                        drop_one("an undecodable PLAN");
+                    }
+                }
             }
         }
         let counts = verifier.counts();
@@ -533,7 +594,6 @@ impl Checker {
     fn run(self, inputs: &Receiver<ToCheck>, to_control: &Sender<Input>) -> Result<()> {
         let mut builder = SceneBuilder::new();
         let mut latest: Option<(Scene, Instant)> = None;
-        let mut passed: Option<(Arc<Path>, CheckedPlan)> = None;
         let mut next_recheck = Instant::now() + self.recheck_period;
         let mut rechecked_utime = i64::MIN;
         let mut bad_scenes: u64 = 0;
@@ -555,7 +615,7 @@ impl Checker {
                         }
                     }
                 }
-                Ok(ToCheck::Plan(m)) => {
+                Ok(ToCheck::Plan(arrival, m)) => {
                     let started = Instant::now();
                     let (ids, prepared) = crate::messages::prepare(&m, &self.space, &self.cfg);
                     let result = prepared.and_then(|plan| self.check(plan, latest.as_ref()));
@@ -568,11 +628,8 @@ impl Checker {
                             Err(r) => r.to_string(),
                         }
                     );
-                    if let Ok((plan, path, _)) = &result {
-                        passed = Some((path.clone(), plan.clone()));
-                    }
                     to_control
-                        .send(Input::Checked(ids, Box::new(result)))
+                        .send(Input::Checked(arrival, ids, Box::new(result)))
                         .map_err(|_| Error::Thread {
                             name: "check",
                             what: "the control thread is gone".into(),
@@ -588,6 +645,27 @@ impl Checker {
             }
             if Instant::now() >= next_recheck {
                 next_recheck = Instant::now() + self.recheck_period;
+                // While a plan runs, the scene must stay fresh: without frames nothing could
+                // see an obstacle come into the path.
+                let running = self
+                    .snapshot
+                    .lock()
+                    .ok()
+                    .and_then(|s| s.run.as_ref().map(|(_, path, _)| path.clone()));
+                if let Some(path) = running {
+                    let age = latest.as_ref().map(|(_, at)| at.elapsed().as_secs_f64());
+                    if age.is_none_or(|a| a > self.scene_timeout) {
+                        let _ = to_control.send(Input::Fault(
+                            path,
+                            Rejection::NoFreshScene {
+                                age,
+                                limit: self.scene_timeout,
+                            }
+                            .to_string()
+                                + " while executing; holding",
+                        ));
+                    }
+                }
                 let Some((scene, _)) = &latest else { continue };
                 if scene.utime == rechecked_utime {
                     continue;
@@ -597,13 +675,10 @@ impl Checker {
                     Ok(s) => s.clone(),
                     Err(_) => continue,
                 };
-                let (Some((path, t)), Some((passed_path, plan))) = (&snap.run, &passed) else {
+                let Some((plan, path, t)) = &snap.run else {
                     report_rechecks(&mut recheck_costs);
                     continue;
                 };
-                if !Arc::ptr_eq(path, passed_path) {
-                    continue;
-                }
                 let started = Instant::now();
                 let result = scene_check::check_plan(
                     &self.robot,
@@ -618,7 +693,7 @@ impl Checker {
                 );
                 recheck_costs.push(started.elapsed().as_secs_f64() * 1e6);
                 if let Err(p) = result {
-                    let _ = to_control.send(Input::Obstacle(
+                    let _ = to_control.send(Input::Fault(
                         path.clone(),
                         format!("obstacle in the path: {p}"),
                     ));
@@ -646,7 +721,7 @@ impl Checker {
                 limit: self.scene_timeout,
             });
         };
-        let stamp_age = (lcm::utime_now() - scene.utime) as f64 * 1e-6;
+        let stamp_age = lcm::utime_now().saturating_sub(scene.utime) as f64 * 1e-6;
         let age = received.elapsed().as_secs_f64().max(stamp_age.abs());
         if age > self.scene_timeout {
             return Err(Rejection::NoFreshScene {
@@ -672,13 +747,15 @@ impl Checker {
 
 struct ControlIo<'a> {
     inputs: &'a Receiver<Input>,
+    stops: &'a Receiver<StopInput>,
     outputs: &'a Sender<Output>,
     saves: &'a Sender<(SavedState, bool)>,
     snapshot: &'a Mutex<Snapshot>,
     report: &'a Mutex<AuthReport>,
 }
 
-fn saved_state(robot: &KinematicRobot) -> SavedState {
+fn saved_state(service: &Service) -> SavedState {
+    let robot = service.robot();
     let space = robot.space();
     SavedState {
         robot: space.robot().to_string(),
@@ -688,6 +765,7 @@ fn saved_state(robot: &KinematicRobot) -> SavedState {
         hand_names: space.hands().to_vec(),
         held_objects: robot.held_objects().to_vec(),
         hands_closed: robot.hands_closed().to_vec(),
+        stopped: service.latched_stop().unwrap_or_default().to_string(),
     }
 }
 
@@ -705,6 +783,8 @@ fn control_loop(
     let mut last_status: Option<Instant> = None;
     let mut next_report = Instant::now() + Duration::from_secs(10);
     let mut next_save = Instant::now();
+    let mut last_reset: u64 = 0;
+    let mut pending_save: Option<bool> = None;
     let mut dropped: u64 = 0;
     let send = |out: Output, dropped: &mut u64| match io.outputs.try_send(out) {
         Ok(()) => Ok(()),
@@ -729,20 +809,34 @@ fn control_loop(
         let mode_before = service.robot().mode();
         // What arrived is applied before the robot moves: a stop sent during a stall halts
         // it where it is.
+        for stop in io.stops.try_iter().take(MAX_INPUTS_PER_TICK) {
+            match stop {
+                StopInput::Stop(reason) => service.handle_stop(&reason),
+                StopInput::BadStop(what) => service.handle_bad_stop_message(&what),
+            }
+        }
         for _ in 0..MAX_INPUTS_PER_TICK {
             match io.inputs.try_recv() {
-                Ok(Input::Checked(ids, checked)) => {
-                    let _ = service.handle_checked(ids, *checked);
+                Ok(Input::Checked(arrival, ids, checked)) => {
+                    // A plan that arrived before the last reset does not run after it: it was
+                    // sent to a stopped robot.
+                    let checked = if arrival < last_reset {
+                        Err(Rejection::BeforeReset)
+                    } else {
+                        *checked
+                    };
+                    let _ = service.handle_checked(ids, checked);
                 }
                 Ok(Input::BadPlan(what)) => service.handle_bad_plan_message(&what),
-                Ok(Input::Stop(reason)) => service.handle_stop(&reason),
-                Ok(Input::BadStop(what)) => service.handle_bad_stop_message(&what),
-                Ok(Input::Reset(reason)) => service.handle_reset(&reason),
-                Ok(Input::Obstacle(path, reason)) => {
+                Ok(Input::Reset(arrival, reason)) => {
+                    last_reset = last_reset.max(arrival);
+                    service.handle_reset(&reason);
+                }
+                Ok(Input::Fault(path, reason)) => {
                     let running = service
                         .robot()
                         .progress()
-                        .is_some_and(|(p, _)| Arc::ptr_eq(p, &path));
+                        .is_some_and(|(_, p, _)| Arc::ptr_eq(p, &path));
                     if running {
                         service.handle_fault(&reason);
                     }
@@ -773,7 +867,9 @@ fn control_loop(
             snap.q.clear();
             snap.q.extend_from_slice(robot.positions());
             snap.held.clone_from(&robot.held_objects().to_vec());
-            snap.run = robot.progress().map(|(p, t)| (p.clone(), t));
+            snap.run = robot
+                .progress()
+                .map(|(plan, path, t)| (plan.clone(), path.clone(), t));
             snap.plan_id = robot.plan().map(CheckedPlan::plan_id);
         }
         let now = tick.at;
@@ -787,8 +883,15 @@ fn control_loop(
             // Saved while the robot moves, when a plan starts or ends, on every stop or fault,
             // and now and then: at rest durably, while moving against a killed process only.
             let durable = mode != Mode::Executing;
-            let _ = io.saves.try_send((saved_state(service.robot()), durable));
+            pending_save = Some(pending_save.unwrap_or(false) || durable);
             next_save = now + SAVE_PERIOD;
+        }
+        // A save the saving thread could not take yet is tried again at the next tick (a stop's
+        // durable save is never dropped).
+        if let Some(durable) = pending_save {
+            if io.saves.try_send((saved_state(&service), durable)).is_ok() {
+                pending_save = None;
+            }
         }
         let updates = service.take_updates();
         let status_due = last_status.is_none_or(|t| now >= t + status_period);

@@ -16,7 +16,7 @@
 //!   step, reason "stop requested: …". An undecodable message on the stop channel counts as a bad
 //!   message and **also halts** the robot (fail-safe: whoever wrote on the stop channel meant
 //!   to stop it); its reason says so;
-//! - the stop **latches**: every plan is refused ("stopped (…): send a signed EXECUTOR_RESET to
+//! - the stop **latches** (across a restart too, through the state file): every plan is refused ("stopped (…): send a signed EXECUTOR_RESET to
 //!   resume"), each refusal reported once before the status returns to `Stopped`, until a reset
 //!   ([`Service::handle_reset`], signed: the process checks that): `Idle`, reason "reset: …";
 //! - a fault ([`Service::handle_fault`]: the loop stalled, an obstacle entered the path): the
@@ -117,6 +117,15 @@ impl Service {
     /// The latched stop's reason, if the executor is stopped until a reset.
     pub fn latched_stop(&self) -> Option<&str> {
         self.latched.as_deref()
+    }
+
+    /// Latches a stop that was in force before a restart (from the state file): the executor
+    /// starts stopped, and only a signed reset clears it.
+    pub fn restore_stop(&mut self, reason: &str) {
+        self.robot.stop();
+        self.latched = Some(reason.to_string());
+        let ids = PlanIds::default();
+        self.set(State::Stopped, ids, 0, reason.to_string());
     }
 
     /// The robot.
@@ -306,7 +315,9 @@ impl Service {
     /// Reports a refusal: sticky when nothing runs, once when a plan runs or a stop latched
     /// (whose status is then reported again, so that the status shows the stop).
     fn refuse(&mut self, ids: PlanIds, reason: String) {
-        if self.robot.is_executing() || self.latched.is_some() {
+        // A fault stays on the status channel too: one garbage packet must not hide it.
+        if self.robot.is_executing() || self.latched.is_some() || self.status.state == State::Fault
+        {
             let mut once = self.status.clone();
             once.state = State::Rejected;
             once.plan_id = ids.plan_id;

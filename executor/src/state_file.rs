@@ -33,6 +33,10 @@ pub struct SavedState {
     pub held_objects: Vec<String>,
     /// Whether each is closed.
     pub hands_closed: Vec<bool>,
+    /// The reason of the stop latched when it was saved ("" for none): a restart does not clear
+    /// a stop, only a signed reset does.
+    #[serde(default)]
+    pub stopped: String,
 }
 
 /// Why a state file cannot be used.
@@ -192,6 +196,7 @@ mod tests {
             hand_names: vec!["right".into(), "left".into()],
             held_objects: vec!["cup".into(), String::new()],
             hands_closed: vec![true, false],
+            stopped: "stop requested: operator".into(),
         }
     }
 

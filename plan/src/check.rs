@@ -392,8 +392,30 @@ pub fn check_trajectory<J: Joints + ?Sized>(
     Ok(ids)
 }
 
+/// The longest time a change of velocity at a point is spread over (s) by
+/// [`knot_acceleration`]: the robot follows straight segments between points, so at a point
+/// its velocity changes within one control tick; however long the segments around it, a change
+/// of more than the acceleration limit × this window is refused.
+pub const ACCELERATION_WINDOW: f64 = 0.1;
+
+/// The acceleration at a point between a segment of velocity `v_before` lasting `dt_before`
+/// and one of velocity `v_after` lasting `dt_after` (rest: velocity and duration 0): the second
+/// divided difference 2 (v_after − v_before) / (dt_before + dt_after), the velocity change
+/// spread over half the two segments' time but over [`ACCELERATION_WINDOW`] at most. Where the
+/// two segments around a point average at most the window, it is the second divided
+/// difference, which a trapezoidal profile keeps within its acceleration at any such sampling.
+/// 0 when both durations are 0.
+pub fn knot_acceleration(v_before: f64, v_after: f64, dt_before: f64, dt_after: f64) -> f64 {
+    let span = (dt_before + dt_after) / 2.0;
+    if span <= 0.0 {
+        return 0.0;
+    }
+    (v_after - v_before) / span.min(ACCELERATION_WINDOW)
+}
+
 /// Checks the accelerations of a trajectory that passed [`check_trajectory`]: at every point k,
-/// a_k = 2 (v_k − v_{k−1}) / (Δt_{k−1} + Δt_k) of every joint, with v_k = (q_{k+1} − q_k) /
+/// a_k = [`knot_acceleration`] of every joint (2 (v_k − v_{k−1}) / (Δt_{k−1} + Δt_k), the
+/// velocity change spread over [`ACCELERATION_WINDOW`] at most), with v_k = (q_{k+1} − q_k) /
 /// Δt_k and the robot at rest before the first point and after the last (so a motion must
 /// start and end at rest), is within the joint's acceleration limit × (1 +
 /// [`Tolerances::velocity`]). `joints[c]` is the index in `limits` of the trajectory's joint
@@ -442,7 +464,7 @@ pub fn check_acceleration(
         for (name, l, v) in &checked {
             let v_before = if k > 0 { v[k - 1] } else { 0.0 };
             let v_after = if k + 1 < n { v[k] } else { 0.0 };
-            let a = 2.0 * (v_after - v_before) / (dt_before + dt_after);
+            let a = knot_acceleration(v_before, v_after, dt_before, dt_after);
             if tol.too_accelerated(a, l.acceleration) {
                 return Err(TrajectoryProblem::TooAccelerated {
                     joint: (*name).clone(),
@@ -924,7 +946,11 @@ mod tests {
                 0.6 - 0.5 * acc * (total - t) * (total - t)
             }
         };
-        let times = [0.0, 0.013, 0.1, 0.21, 0.5, 0.51, 0.74, 0.8, 0.949, 0.95];
+        // Sampled unevenly, with the segments around each point averaging at most
+        // ACCELERATION_WINDOW where the velocity changes.
+        let times = [
+            0.0, 0.013, 0.1, 0.21, 0.3, 0.5, 0.51, 0.74, 0.8, 0.9, 0.949, 0.95,
+        ];
         let rows: Vec<Vec<f64>> = times.iter().map(|&t| vec![s(t)]).collect();
         let rows: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
         let t = traj(&["a"], &times, &rows);

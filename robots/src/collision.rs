@@ -461,10 +461,13 @@ fn aabb_distance(a: &Aabb, b: &Aabb) -> f64 {
 }
 
 /// How deep one shape may reach into another and still count as touching, not colliding (m):
-/// collisions along a motion are checked at samples, and two checkers (the planner's, the
-/// executor's, the log replay's) sample the same path at different points, so a path one found
-/// free may graze a body between its samples by a fraction of a millimetre.
-pub const GRAZE_TOLERANCE: f64 = 0.001;
+/// collisions along a motion are checked at samples (0.005 rad apart per joint, which moves a
+/// held object up to about 5 mm), and two checkers (the planner's, the executor's, the log
+/// replay's) sample the same path at different points, so a path one found free may graze a
+/// body between its samples, by up to half a sample's motion: 1.2 mm was seen on the demos'
+/// plans. The planner checks its paths without this tolerance; a real collision (an arm through
+/// a table, an obstacle moved into the path) is far deeper.
+pub const GRAZE_TOLERANCE: f64 = 0.005;
 
 /// How deep `a` at `pose_a` and `b` at `pose_b` reach into each other (m; 0 when they do not
 /// touch). When the depth cannot be computed for this pair of shapes it is infinite: a caller

@@ -319,7 +319,7 @@ fn plan(id: i64, steps: Vec<PlanStep>) -> Plan {
 }
 
 /// From home (r_shoulder_pitch 0.2, r_elbow -0.6): the right arm moves back, away from the
-/// table, in 1 s through a midpoint, the right hand closes (r_hand_joint 0 → 0.5 in 0.5 s). (No attach: the hand is
+/// table, in 1 s through a midpoint, the right hand closes (r_hand_joint 0 → 0.5 in 1 s). (No attach: the hand is
 /// far from every object, and the executor allows only attaches within the hand's reach.)
 fn pick(id: i64) -> Plan {
     plan(
@@ -336,7 +336,7 @@ fn pick(id: i64) -> Plan {
             PlanStep {
                 step: PlanStep::STEP_CLOSE_HAND,
                 label: "close hand".into(),
-                trajectory: trajectory(&["r_hand_joint"], &[0.0, 0.5], &[&[0.0], &[0.5]]),
+                trajectory: trajectory(&["r_hand_joint"], &[0.0, 1.0], &[&[0.0], &[0.5]]),
                 hand: "right".into(),
                 ..Default::default()
             },
