@@ -594,6 +594,29 @@ impl Verifier {
         result
     }
 
+    /// [`Verifier::check`] for a process: whether the message on `channel` is authentic; a
+    /// refused one is counted and logged (`tracing::warn!`), the first of each reason and then
+    /// at powers of two of its count, so that a flood does not flood the log.
+    pub fn accept<M: Signed>(&mut self, channel: &str, msg: &M, now_utime: i64) -> bool {
+        let Err(refusal) = self.check(channel, msg, now_utime) else {
+            return true;
+        };
+        let reason = refusal.reason();
+        let n = self
+            .counts
+            .list()
+            .into_iter()
+            .find_map(|(k, n)| (k == reason).then_some(n))
+            .unwrap_or(0);
+        if n > 0 && (n as u64).is_power_of_two() {
+            tracing::warn!(
+                "refused: {} ({n} refused as {reason} so far; logged at powers of two)",
+                refusal.describe(channel)
+            );
+        }
+        false
+    }
+
     /// The refusals counted so far.
     pub fn counts(&self) -> &RefusalCounts {
         &self.counts

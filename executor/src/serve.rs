@@ -489,8 +489,8 @@ fn receive_loop(
         let now = lcm::utime_now();
         for item in subs.resets.receiver().try_iter() {
             match item {
-                Ok(r) => match verifier.check(channels::EXECUTOR_RESET, &r.msg, now) {
-                    Ok(()) => {
+                Ok(r) => {
+                    if verifier.accept(channels::EXECUTOR_RESET, &r.msg, now) {
                         arrival += 1;
                         if to_control
                             .try_send(Input::Reset(arrival, r.msg.reason))
@@ -499,41 +499,39 @@ fn receive_loop(
                             drop_one("a reset");
                         }
                     }
-                    Err(refusal) => refused(&refusal.describe(channels::EXECUTOR_RESET)),
-                },
+                }
                 Err(f) => tracing::warn!("bad EXECUTOR_RESET message ignored: {}", describe(&f)),
             }
         }
         for item in subs.scenes.receiver().try_iter() {
             match item {
-                Ok(r) => match verifier.check(channels::MOCAP_SCENE, &r.msg, now) {
-                    Ok(()) => {
+                Ok(r) => {
+                    if verifier.accept(channels::MOCAP_SCENE, &r.msg, now) {
                         // Only the latest scene matters: when the checker is behind, drop.
                         let _ = to_check.try_send(ToCheck::Scene(Box::new(r.msg)));
                     }
-                    Err(refusal) => refused(&refusal.describe(channels::MOCAP_SCENE)),
-                },
+                }
                 Err(f) => tracing::warn!("bad MOCAP_SCENE message ignored: {}", describe(&f)),
             }
         }
         for item in subs.plans.receiver().try_iter() {
             match item {
-                Ok(r) => match verifier.check(channels::PLAN, &r.msg, now) {
-                    Ok(()) => {
-                        arrival += 1;
-                        let ids = crate::messages::plan_ids(&r.msg);
-                        if let Err(e) = to_check.try_send(ToCheck::Plan(arrival, Box::new(r.msg))) {
-                            // The checker is behind: the plan is refused unchecked, and says so.
-                            let _ = e;
-                            let refused =
-                                Input::Checked(arrival, ids, Box::new(Err(Rejection::Overloaded)));
-                            if to_control.try_send(refused).is_err() {
-                                drop_one("a plan");
-                            }
+                Ok(r) if verifier.accept(channels::PLAN, &r.msg, now) => {
+                    arrival += 1;
+                    let ids = crate::messages::plan_ids(&r.msg);
+                    if to_check
+                        .try_send(ToCheck::Plan(arrival, Box::new(r.msg)))
+                        .is_err()
+                    {
+                        // The checker is behind: the plan is refused unchecked, and says so.
+                        let refused =
+                            Input::Checked(arrival, ids, Box::new(Err(Rejection::Overloaded)));
+                        if to_control.try_send(refused).is_err() {
+                            drop_one("a plan");
                         }
                     }
-                    Err(refusal) => refused(&refusal.describe(channels::PLAN)),
-                },
+                }
+                Ok(_) => {}
                 Err(f) => {
                     if to_control.try_send(Input::BadPlan(describe(&f))).is_err() {
                         drop_one("an undecodable PLAN");
@@ -548,17 +546,6 @@ fn receive_loop(
                 r.refused = counts.list();
             }
         }
-    }
-}
-
-/// Logs a refused message, at most on powers of two of the count, so that a flood does not
-/// flood the log.
-fn refused(what: &str) {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static COUNT: AtomicU64 = AtomicU64::new(0);
-    let n = COUNT.fetch_add(1, Ordering::Relaxed) + 1;
-    if n.is_power_of_two() {
-        tracing::warn!("refused ({n} so far): {what}");
     }
 }
 

@@ -66,24 +66,7 @@ impl Planner {
     /// Whether a received message is authentic; a refused one is counted (in the status) and
     /// logged, the first of each reason and then at powers of two.
     fn accept<M: Signed>(&mut self, r: &Received<M>) -> bool {
-        let Err(refusal) = self.verifier.check(&r.channel, &r.msg, r.recv_utime) else {
-            return true;
-        };
-        let reason = refusal.reason();
-        let n = self
-            .verifier
-            .counts()
-            .list()
-            .into_iter()
-            .find_map(|(k, n)| (k == reason).then_some(n))
-            .unwrap_or(0);
-        if n > 0 && (n as u64).is_power_of_two() {
-            tracing::warn!(
-                "refused: {} ({n} refused as {reason} so far; logged at powers of two)",
-                refusal.describe(&r.channel)
-            );
-        }
-        false
+        self.verifier.accept(&r.channel, &r.msg, r.recv_utime)
     }
 
     fn publish_status(&mut self) {

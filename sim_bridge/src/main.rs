@@ -258,23 +258,7 @@ fn log_events(events: &[WorldEvent]) {
 /// Whether a received robot state is authentic; a refused one is counted by the verifier and
 /// logged, the first of each reason and then at powers of two.
 fn authentic(verifier: &mut Verifier, r: &lcm::Received<RobotState>) -> bool {
-    let Err(refusal) = verifier.check(&r.channel, &r.msg, r.recv_utime) else {
-        return true;
-    };
-    let reason = refusal.reason();
-    let n = verifier
-        .counts()
-        .list()
-        .into_iter()
-        .find_map(|(k, n)| (k == reason).then_some(n))
-        .unwrap_or(0);
-    if n > 0 && (n as u64).is_power_of_two() {
-        tracing::warn!(
-            "refused: {} ({n} refused as {reason} so far; logged at powers of two)",
-            refusal.describe(&r.channel)
-        );
-    }
-    false
+    verifier.accept(&r.channel, &r.msg, r.recv_utime)
 }
 
 fn handle_state(
