@@ -250,6 +250,65 @@ fn log_to_json_to_log_is_byte_identical_event_numbers_included() {
     );
 }
 
+/// Doubles that a float parser without exact rounding gets wrong by one unit in the last place
+/// (0.1 + 0.2, 1/3, a demo's joint values), the extremes, and the extreme integers: through
+/// `log2json | json2log` the log comes back byte for byte. (Non-finite numbers are not yet
+/// representable in the JSON: they print as null.)
+#[test]
+fn awkward_numbers_round_trip_through_json_exactly() {
+    let doubles = [
+        0.1 + 0.2,
+        1.0 / 3.0,
+        -0.6283185307179586,
+        2.220446049250313e-16,
+        5e-324,
+        f64::MIN_POSITIVE,
+        f64::MAX,
+        f64::MIN,
+        -0.0,
+        0.7853981633974483,
+        1.7976931348623155e308,
+        123456789.12345679,
+    ];
+    let names: Vec<String> = (0..doubles.len()).map(|k| format!("joint_{k}")).collect();
+    let state = lcmtypes::grasp::RobotState {
+        utime: i64::MAX,
+        robot: "hrp2".into(),
+        num_joints: doubles.len() as i32,
+        joint_names: names.clone(),
+        positions: doubles.to_vec(),
+        velocities: doubles.iter().rev().copied().collect(),
+        plan_id: i64::MIN,
+        task_id: -1,
+        step_index: i32::MIN,
+        mode: i8::MIN,
+        ..Default::default()
+    };
+    let status = lcmtypes::grasp::PlannerStatus {
+        utime: i64::MIN,
+        progress: 0.1f32 + 0.2f32,
+        last_rank_ms: 1.0 / 3.0,
+        last_plan_ms: 5e-324,
+        grasps_tested: i32::MAX,
+        ..Default::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("awkward.lcmlog");
+    let mut w = lcm::log::LogWriter::create(&log).unwrap();
+    w.write(1, "ROBOT_STATE", &state.encode().unwrap()).unwrap();
+    w.write(2, "PLANNER_STATUS", &status.encode().unwrap())
+        .unwrap();
+    w.finish().unwrap();
+    let json = lcmtool(&["log2json", log.to_str().unwrap()]);
+    let back = dir.path().join("back.lcmlog");
+    json2log(&json, &back);
+    assert_eq!(
+        std::fs::read(&back).unwrap(),
+        std::fs::read(&log).unwrap(),
+        "{json}"
+    );
+}
+
 /// `lcmtool ARGS…` without `$GRASP_STACK_KEY_FILE` (whatever the test's environment has).
 fn lcmtool_cmd(args: &[&str]) -> Command {
     let mut cmd = Command::new(built_bin("lcmtool"));
