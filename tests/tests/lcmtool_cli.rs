@@ -266,7 +266,7 @@ fn awkward_numbers_round_trip_through_json_exactly() {
         f64::MAX,
         f64::MIN,
         -0.0,
-        0.7853981633974483,
+        std::f64::consts::FRAC_PI_4 * 1.1,
         1.7976931348623155e308,
         123456789.12345679,
     ];
