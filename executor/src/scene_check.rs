@@ -29,17 +29,6 @@ use scene::BodyKind;
 use crate::envelope::{Path, PathProblem, Violation};
 use crate::plan_check::CheckedPlan;
 
-/// A kind in words, for refusals.
-fn kind_name(kind: BodyKind) -> &'static str {
-    match kind {
-        BodyKind::RobotBase => "the robot base",
-        BodyKind::TargetObject => "a target object",
-        BodyKind::Obstacle => "an obstacle",
-        BodyKind::Table => "a table",
-        BodyKind::Container => "a container",
-    }
-}
-
 /// A scene frame ready for checks: every body but the robot base, in the robot's frame.
 #[derive(Clone)]
 pub struct Scene {
@@ -274,7 +263,7 @@ fn apply_event(
             if scene.kinds[i] != BodyKind::TargetObject {
                 return Err(refuse(format!(
                     "'{object}' is {}, not a target object",
-                    kind_name(scene.kinds[i])
+                    scene.kinds[i].in_words()
                 )));
             }
             let body = &scene.env.bodies()[i];
@@ -374,9 +363,11 @@ fn collision_at(
     // A held object is carried with its hand: it must not reach into the rest of the scene
     // (it rests on its support when lifted or set down: a graze, within the tolerance).
     for (object, (hand, in_palm)) in &holdings.held {
-        let (Some(i), Ok(palm)) = (scene.body(object), robot.palm_pose(hand, q)) else {
+        // The palm from the link poses computed above, not from another FK.
+        let (Some(i), Ok(h)) = (scene.body(object), robot.hand(hand)) else {
             continue;
         };
+        let palm = poses[h.palm_link] * h.palm_frame;
         let carried = &scene.env.bodies()[i];
         let pose = palm * in_palm;
         for b in scene.env.intersecting(&carried.shape, &pose, &skip) {

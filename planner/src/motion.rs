@@ -439,36 +439,13 @@ pub(crate) fn end_of(from: &[f64], motion: &Motion) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plan_replay::RobotJoints;
     use plan::check::check_acceleration;
-    use plan::{check_trajectory, JointLimits, Joints, Tolerances};
+    use plan::{check_trajectory, JointLimits, Tolerances};
 
-    /// HRP2's joints as the replay checks them.
-    struct Hrp2<'r>(&'r Robot);
-
-    impl Joints for Hrp2<'_> {
-        fn robot(&self) -> &str {
-            self.0.name()
-        }
-
-        fn joint(&self, name: &str) -> Option<(usize, JointLimits)> {
-            let d = self.0.model.dof_id(name).ok()?;
-            Some((d, limits(self.0)[d]))
-        }
-    }
-
+    /// The robot's limits as the replay checks them.
     fn limits(robot: &Robot) -> Vec<JointLimits> {
-        robot
-            .model
-            .dof_limits()
-            .iter()
-            .zip(robot.dof_accelerations())
-            .map(|(l, acceleration)| JointLimits {
-                lower: l.lower,
-                upper: l.upper,
-                velocity: l.velocity,
-                acceleration,
-            })
-            .collect()
+        RobotJoints::new(robot).limits
     }
 
     /// The right arm from home through two turns, a repeated waypoint and a tiny step.
@@ -535,7 +512,7 @@ mod tests {
         );
         assert_eq!(t.times.len(), t.positions.len());
         assert_eq!(t.times[0], 0.0);
-        let ids = check_trajectory(&t, &Hrp2(&robot), &Tolerances::REPLAY).unwrap();
+        let ids = check_trajectory(&t, &RobotJoints::new(&robot), &Tolerances::REPLAY).unwrap();
         assert_eq!(ids, motion.dofs);
         check_acceleration(&t, &ids, &limits(&robot), &Tolerances::REPLAY).unwrap();
         // Within the scaled limits, and reaching them: the long segment cruises at

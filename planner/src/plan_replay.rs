@@ -228,19 +228,27 @@ fn trajectory_dofs(robot: &Robot, t: &Trajectory) -> Result<Vec<usize>> {
 }
 
 /// The robot's joints as the trajectory check finds them.
-struct RobotJoints<'r> {
+pub(crate) struct RobotJoints<'r> {
     robot: &'r Robot,
-    limits: Vec<robots::Limits>,
-    accelerations: Vec<f64>,
+    /// Position, velocity and acceleration limits, in the model's configuration order.
+    pub(crate) limits: Vec<JointLimits>,
 }
 
 impl<'r> RobotJoints<'r> {
-    fn new(robot: &'r Robot) -> Self {
-        RobotJoints {
-            robot,
-            limits: robot.model.dof_limits(),
-            accelerations: robot.dof_accelerations(),
-        }
+    pub(crate) fn new(robot: &'r Robot) -> Self {
+        let limits = robot
+            .model
+            .dof_limits()
+            .iter()
+            .zip(robot.dof_accelerations())
+            .map(|(l, acceleration)| JointLimits {
+                lower: l.lower,
+                upper: l.upper,
+                velocity: l.velocity,
+                acceleration,
+            })
+            .collect();
+        RobotJoints { robot, limits }
     }
 }
 
@@ -251,16 +259,7 @@ impl Joints for RobotJoints<'_> {
 
     fn joint(&self, name: &str) -> Option<(usize, JointLimits)> {
         let d = self.robot.model.dof_id(name).ok()?;
-        let l = self.limits.get(d)?;
-        Some((
-            d,
-            JointLimits {
-                lower: l.lower,
-                upper: l.upper,
-                velocity: l.velocity,
-                acceleration: *self.accelerations.get(d)?,
-            },
-        ))
+        Some((d, *self.limits.get(d)?))
     }
 }
 

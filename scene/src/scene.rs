@@ -39,6 +39,19 @@ pub enum BodyKind {
     Container,
 }
 
+impl BodyKind {
+    /// The kind in words, with its article ("a table", "the robot base"), for messages.
+    pub fn in_words(self) -> &'static str {
+        match self {
+            BodyKind::RobotBase => "the robot base",
+            BodyKind::TargetObject => "a target object",
+            BodyKind::Obstacle => "an obstacle",
+            BodyKind::Table => "a table",
+            BodyKind::Container => "a container",
+        }
+    }
+}
+
 /// One body of a scene.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -201,15 +201,12 @@ pub enum AttachRefusal {
 
 impl std::fmt::Display for AttachRefusal {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            AttachRefusal::NoSuchBody => "no such body",
-            AttachRefusal::Fixed(BodyKind::Table) => "a table is fixed",
-            AttachRefusal::Fixed(BodyKind::Obstacle) => "an obstacle is fixed",
-            AttachRefusal::Fixed(BodyKind::Container) => "a container is fixed",
-            AttachRefusal::Fixed(BodyKind::RobotBase) => "the robot base is fixed",
+        match self {
+            AttachRefusal::NoSuchBody => f.write_str("no such body"),
             // A target object is never refused; named for completeness.
-            AttachRefusal::Fixed(BodyKind::TargetObject) => "a target object",
-        })
+            AttachRefusal::Fixed(BodyKind::TargetObject) => f.write_str("a target object"),
+            AttachRefusal::Fixed(kind) => write!(f, "{} is fixed", kind.in_words()),
+        }
     }
 }
 

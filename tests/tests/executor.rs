@@ -661,13 +661,6 @@ fn peer_stop() {
     peer.publish_reset("test resumes");
     let st = peer.status_until("reset", WAIT, |s| s.state == ExecutorStatus::STATE_IDLE);
     assert_eq!(st.reason, "reset: test resumes");
-    let back = plan(
-        43,
-        vec![motion(
-            "back",
-            trajectory(&["r_shoulder_pitch"], &[0.0, 1.0], &[&[shoulder], &[0.2]]),
-        )],
-    );
     peer.publish_plan(&back);
     let st = peer.status_until("done", WAIT, |s| {
         s.state == ExecutorStatus::STATE_DONE && s.plan_id == 43

@@ -393,6 +393,20 @@ fn assert_refused(log: &Log, id: i64, rule: &str) -> String {
     answer.reason
 }
 
+/// Checks that plan `id` ran and ended in FAULT (its first status that is not EXECUTING) with a
+/// reason starting with `reason`; that status.
+fn assert_faulted(log: &Log, id: i64, reason: &str) -> Status {
+    let first = log
+        .statuses_of(id)
+        .into_iter()
+        .find(|s| s.state != EXECUTING)
+        .unwrap_or_else(|| panic!("plan {id} never ended"));
+    println!("plan {id}: {}", first.reason);
+    assert_eq!(first.state, FAULT, "{first:?}");
+    assert!(first.reason.starts_with(reason), "{:?}", first.reason);
+    first
+}
+
 /// The largest motion of any joint over the recorded states from `from` (event index) on,
 /// measured from the first of them.
 fn largest_motion(states: &[State], from: usize) -> (f64, String) {
@@ -494,19 +508,7 @@ fn an_obstacle_moved_into_the_path_stops_the_arm_with_a_fault() {
     let end = stack.peer("wait", &["301", "FAULT,DONE,STOPPED", "10"]);
     let log = stack.finish();
 
-    let faults: Vec<Status> = log
-        .statuses_of(301)
-        .into_iter()
-        .filter(|s| s.state != EXECUTING)
-        .collect();
-    let first = faults.first().expect("plan 301 never ended");
-    println!("plan 301: {}", first.reason);
-    assert_eq!(first.state, FAULT, "{first:?}");
-    assert!(
-        first.reason.starts_with("obstacle in the path:"),
-        "{:?}",
-        first.reason
-    );
+    let first = assert_faulted(&log, 301, "obstacle in the path:");
     assert!(first.reason.contains("intruder"), "{:?}", first.reason);
     assert!(first.event > log.marker("obstacle"));
     assert_eq!(
@@ -559,19 +561,7 @@ fn a_stalled_control_loop_faults_without_a_jump() {
     let end = stack.peer("stall", &[]);
     let log = stack.finish();
 
-    let ended: Vec<Status> = log
-        .statuses_of(601)
-        .into_iter()
-        .filter(|s| s.state != EXECUTING)
-        .collect();
-    let first = ended.first().expect("plan 601 never ended");
-    println!("plan 601: {}", first.reason);
-    assert_eq!(first.state, FAULT, "{first:?}");
-    assert!(
-        first.reason.starts_with("control loop stalled:"),
-        "{:?}",
-        first.reason
-    );
+    assert_faulted(&log, 601, "control loop stalled:");
     assert_eq!(
         end["joints"], end["joints_1s_later"],
         "the robot did not hold"
