@@ -4,7 +4,8 @@
 # they sign their MOCAP_SCENE, ROBOT_STATE and PLAN and refuse unsigned ones; `lcmtool pub`
 # signs the task requests). Starts sim_bridge, executor and planner, waits until they are
 # ready, and defines
-#   run_task ID JSON WHAT   publish a task request, wait for its plan and its execution
+#   run_task ID JSON WHAT   publish a task request, follow it on TASK_STATUS to its plan and
+#                           its end (SUCCEEDED once the executor completed the plan)
 #   stop_stack              stop every process and decode the log into $out/log.jsonl
 BIN=$BIN_DIR
 say "$(elapsed)  starting sim_bridge (plays $scenario at 100 Hz), executor (500 Hz), planner"
@@ -67,27 +68,41 @@ print('; the planner refused ' + ', '.join(r) + ' messages (is every process giv
 " "$1"
 }
 
+# task_entry ID STATES TIMEOUT: the entry of task ID (this run's lcmtool requester) in the
+# first TASK_STATUS that reports it in one of STATES (a Python tuple of task_state_t codes).
+task_entry() {
+  local m
+  m=$(wait_for "ch == 'TASK_STATUS' and any(t['task_id'] == $1 and t['requester'] == 'lcmtool' and t['state'] in $2 for t in m['tasks'])" "$3") || return 1
+  python3 -c "
+import json, sys
+m = json.loads(sys.argv[1])
+print(json.dumps([t for t in m['tasks'] if t['task_id'] == $1 and t['state'] in $2][-1]))" "$m"
+}
+
 run_task() {  # ID JSON WHAT
-  local task_id=$1 answer plan_id done_msg state
+  local task_id=$1 entry plan_id state reason
   say "$(elapsed)  TASK_REQUEST <- task $task_id: $3"
   # Signed by lcmtool with $GRASP_STACK_KEY_FILE.
   "${RUN[@]}" "$LCMTOOL" pub --lcm-url "$URL" TASK_REQUEST task_request_t "$2"
-  if ! answer=$(wait_for "(ch == 'PLAN' and m['task_id'] == $task_id) or (ch == 'PLANNER_STATUS' and m['state'] == 4 and m['task_id'] == $task_id)" 60); then
+  # TASK_STATUS follows it: PLANNED (3) with its plan, or an end (6 rejected, 7 failed, 8 cancelled).
+  if ! entry=$(task_entry "$task_id" "(3, 6, 7, 8)" 60); then
     echo "scripts/demo: no answer to task $task_id" >&2; exit 1
   fi
-  plan_id=$(python3 -c "import json,sys; m=json.loads(sys.argv[1]); print(m.get('plan_id', 0) if 'steps' in m else 0)" "$answer")
-  if [[ $plan_id == 0 ]]; then
-    echo "scripts/demo: task $task_id failed: $(python3 -c "import json,sys; print(json.loads(sys.argv[1])['reason'])" "$answer")$(refusals "$answer")" >&2; exit 1
+  read -r plan_id state reason < <(python3 -c "import json,sys; t=json.loads(sys.argv[1]); print(t['plan_id'], t['state'], t['reason'])" "$entry")
+  if [[ $state != 3 ]]; then
+    status=$(wait_for "ch == 'PLANNER_STATUS'" 5 || echo '{}')
+    echo "scripts/demo: task $task_id ended in state $state: $reason$(refusals "$status")" >&2; exit 1
   fi
-  say "$(elapsed)  PLAN -> plan $plan_id: $(python3 -c "import json,sys; print(', '.join(s['label'] or ('%s %s' % (['', 'close', 'open', 'attach', 'detach'][s['step']], s['hand'])) for s in json.loads(sys.argv[1])['steps']))" "$answer")"
-  if ! done_msg=$(wait_for "ch == 'EXECUTOR_STATUS' and m['plan_id'] == $plan_id and m['state'] in (2, 3, 4, 5)" 180); then
-    echo "scripts/demo: the executor did not finish plan $plan_id" >&2; exit 1
+  say "$(elapsed)  PLAN -> plan $plan_id: $reason"
+  # Then its end: SUCCEEDED (5) once the executor reports the plan DONE, else why not.
+  if ! entry=$(task_entry "$task_id" "(5, 6, 7, 8)" 180); then
+    echo "scripts/demo: task $task_id did not end (plan $plan_id)" >&2; exit 1
   fi
-  state=$(python3 -c "import json,sys; m=json.loads(sys.argv[1]); print(m['state'], m['reason'])" "$done_msg")
-  if [[ ${state%% *} != 2 ]]; then
-    echo "scripts/demo: plan $plan_id was not completed: state $state" >&2; exit 1
+  read -r state reason < <(python3 -c "import json,sys; t=json.loads(sys.argv[1]); print(t['state'], t['reason'])" "$entry")
+  if [[ $state != 5 ]]; then
+    echo "scripts/demo: task $task_id (plan $plan_id) ended in state $state: $reason" >&2; exit 1
   fi
-  say "$(elapsed)  EXECUTOR_STATUS -> plan $plan_id done"
+  say "$(elapsed)  TASK_STATUS -> task $task_id succeeded (the executor completed plan $plan_id)"
 }
 
 stop_stack() {

@@ -1,10 +1,11 @@
 # The trash-can demo, sourced by scripts/demo after scripts/demo-stack.sh: objects 1 and 2
-# are picked in turn and dropped into the trash can, then the log is judged.
+# are picked in turn and dropped into the trash can, then the log is judged. The requests name
+# no hand: the planner chooses (and hands the object over when one hand cannot do it all).
 task_id=0
 for object in object1 object2; do
   task_id=$((task_id + 1))
   run_task $task_id \
-    "{\"task_id\":$task_id,\"task\":1,\"object\":\"$object\",\"container\":\"trash_can\",\"hand\":\"right\"}" \
+    "{\"task_id\":$task_id,\"task\":1,\"object\":\"$object\",\"container\":\"trash_can\",\"hand\":\"\"}" \
     "drop $object into the trash can"
   sleep 1  # the dropped object falls
 done

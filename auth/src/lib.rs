@@ -38,7 +38,9 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use hmac::{Hmac, Mac};
-use lcmtypes::grasp::{Auth, MocapScene, Plan, ResetRequest, RobotState, TaskRequest};
+use lcmtypes::grasp::{
+    Auth, ExecutorStatus, MocapScene, Plan, ResetRequest, RobotState, TaskRequest, TaskStatus,
+};
 use sha2::Sha256;
 
 /// The environment variable that names the key file when `--key-file` is not given.
@@ -334,7 +336,15 @@ macro_rules! impl_signed {
     )*};
 }
 
-impl_signed!(Plan, TaskRequest, MocapScene, RobotState, ResetRequest);
+impl_signed!(
+    Plan,
+    TaskRequest,
+    MocapScene,
+    RobotState,
+    ResetRequest,
+    ExecutorStatus,
+    TaskStatus
+);
 
 /// The tag of `encoded` (a whole message with its tag zeroed or not: its last 32 bytes are
 /// taken as zeros) sent on `channel`.

@@ -182,6 +182,7 @@ pub fn status(
         refused_reasons: auth.refused.iter().map(|(r, _)| r.clone()).collect(),
         refused_counts: auth.refused.iter().map(|(_, n)| *n).collect(),
         insecure: auth.insecure,
+        auth: Default::default(),
     }
 }
 

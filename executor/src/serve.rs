@@ -944,7 +944,10 @@ fn publish_loop(lcm: &lcm::Lcm, mut signer: Signer, outputs: &Receiver<Output>) 
                 signer.sign(channels::ROBOT_STATE, m.as_mut());
                 lcm.publish(channels::ROBOT_STATE, m.as_ref())
             }
-            Output::Status(m) => lcm.publish(channels::EXECUTOR_STATUS, m.as_ref()),
+            Output::Status(mut m) => {
+                signer.sign(channels::EXECUTOR_STATUS, m.as_mut());
+                lcm.publish(channels::EXECUTOR_STATUS, m.as_ref())
+            }
         };
         if let Err(e) = result {
             failures += 1;

@@ -66,16 +66,7 @@ pub enum StateFileError {
 /// The default state file of a robot: `$XDG_STATE_HOME/grasp-stack/executor-ROBOT.toml`, else
 /// `~/.local/state/grasp-stack/executor-ROBOT.toml`; `None` when neither variable is set.
 pub fn default_path(robot: &str) -> Option<PathBuf> {
-    let base = match std::env::var_os("XDG_STATE_HOME").filter(|v| !v.is_empty()) {
-        Some(dir) => PathBuf::from(dir),
-        None => {
-            PathBuf::from(std::env::var_os("HOME").filter(|v| !v.is_empty())?).join(".local/state")
-        }
-    };
-    Some(
-        base.join("grasp-stack")
-            .join(format!("executor-{robot}.toml")),
-    )
+    cli_support::state_file(&format!("executor-{robot}"))
 }
 
 impl SavedState {
@@ -157,28 +148,12 @@ impl SavedState {
     ///
     /// [`StateFileError::Io`] when the directory, the temporary file or the rename fails.
     pub fn write(&self, path: &Path, durable: bool) -> Result<(), StateFileError> {
-        use std::io::Write;
-        let io = |e: std::io::Error| StateFileError::Io {
+        let io = |what: String| StateFileError::Io {
             path: path.to_path_buf(),
-            what: e.to_string(),
+            what,
         };
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(io)?;
-        }
-        let text = toml::to_string(self).map_err(|e| StateFileError::Io {
-            path: path.to_path_buf(),
-            what: e.to_string(),
-        })?;
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".tmp");
-        let tmp = PathBuf::from(tmp);
-        let mut f = std::fs::File::create(&tmp).map_err(io)?;
-        f.write_all(text.as_bytes()).map_err(io)?;
-        if durable {
-            f.sync_all().map_err(io)?;
-        }
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(io)
+        let text = toml::to_string(self).map_err(|e| io(e.to_string()))?;
+        cli_support::write_atomically(path, text.as_bytes(), durable).map_err(|e| io(e.to_string()))
     }
 }
 

@@ -11,6 +11,8 @@ pub const ROBOT_STATE: &str = "ROBOT_STATE";
 pub const TASK_REQUEST: &str = "TASK_REQUEST";
 /// Plans from the planner to the executor: `grasp.plan_t`.
 pub const PLAN: &str = "PLAN";
+/// The lifecycle of task requests, from the planner: `grasp.task_status_t`.
+pub const TASK_STATUS: &str = "TASK_STATUS";
 /// The planner's status: `grasp.planner_status_t`.
 pub const PLANNER_STATUS: &str = "PLANNER_STATUS";
 /// The executor's status: `grasp.executor_status_t`.
@@ -58,6 +60,12 @@ pub const ALL: &[Channel] = &[
         type_name: "grasp.plan_t",
         publisher: "planner",
         rate: "one per task",
+    },
+    Channel {
+        name: TASK_STATUS,
+        type_name: "grasp.task_status_t",
+        publisher: "planner",
+        rate: "on change (at most 20 Hz), and 1 Hz while a task is not final",
     },
     Channel {
         name: PLANNER_STATUS,

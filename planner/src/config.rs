@@ -208,9 +208,78 @@ pub struct BenchmarkSection {
     pub scenes: RandomSceneParams,
 }
 
+/// How `planner serve` handles tasks (`[serve]`; docs/stack.md, the task lifecycle).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ServeSettings {
+    /// Tasks that can wait; one more is refused with "queue full".
+    pub queue_size: usize,
+    /// Final tasks remembered, so that a duplicate request is answered with its outcome.
+    pub history: usize,
+    /// A scene is fresh when its time stamp is at most this many seconds from the planner's
+    /// clock, in the past or the future.
+    pub scene_max_age: f64,
+    /// The same for the robot state.
+    pub state_max_age: f64,
+    /// A task waiting for a fresh scene, a fresh robot state or a ready executor fails after
+    /// this many seconds, with the reason.
+    pub input_timeout: f64,
+    /// A published plan that the executor neither starts nor refuses within this many seconds
+    /// fails the task; so does an executor whose state stops arriving for this long while it
+    /// runs the task's plan.
+    pub executor_timeout: f64,
+    /// TASK_STATUS and PLANNER_STATUS messages at most, each, per second (one per change,
+    /// changes coming faster are gathered into one message).
+    pub max_status_rate: f64,
+    /// Bodies of a scene farther than this from the robot's base, metres, make it implausible.
+    pub workspace_radius: f64,
+}
+
+impl Default for ServeSettings {
+    fn default() -> Self {
+        ServeSettings {
+            queue_size: 16,
+            history: 1024,
+            scene_max_age: 1.0,
+            state_max_age: 0.5,
+            input_timeout: 5.0,
+            executor_timeout: 5.0,
+            max_status_rate: 20.0,
+            workspace_radius: 50.0,
+        }
+    }
+}
+
+impl ServeSettings {
+    fn check(&self) -> Result<()> {
+        let positive = [
+            ("scene_max_age", self.scene_max_age),
+            ("state_max_age", self.state_max_age),
+            ("input_timeout", self.input_timeout),
+            ("executor_timeout", self.executor_timeout),
+            ("max_status_rate", self.max_status_rate),
+            ("workspace_radius", self.workspace_radius),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::InvalidInput(format!(
+                    "serve.{name} must be positive, got {v}"
+                )));
+            }
+        }
+        if self.queue_size == 0 {
+            return Err(Error::InvalidInput(
+                "serve.queue_size must be at least 1".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct File {
+    serve: ServeSettings,
     scoring: ScoringSection,
     distance_map: DistanceMapSection,
     validation: ValidationSection,
@@ -228,6 +297,8 @@ pub struct Config {
     pub robots: BTreeMap<String, RobotSection>,
     /// Per robot benchmark settings.
     pub benchmark: BTreeMap<String, BenchmarkSection>,
+    /// How `planner serve` handles tasks.
+    pub serve: ServeSettings,
 }
 
 impl Config {
@@ -341,10 +412,12 @@ impl Config {
                 }
             }
         }
+        f.serve.check()?;
         Ok(Config {
             params: p,
             robots: f.robots,
             benchmark: f.benchmark,
+            serve: f.serve,
         })
     }
 

@@ -12,23 +12,17 @@ use crate::motion::{
     Steps,
 };
 use crate::params::PlannerParams;
-use crate::pick::{deliver, pick_up, plan_in_rank_order, retreat, Grip, Planned};
+use crate::pick::{
+    deliver, drop_poses, pick_up, plan_in_merged_order, plan_in_rank_order, retreat, Candidate, Grip, Planned,
+    DROP_HEADINGS,
+};
 use crate::task_plan::{Destination, TaskPlan};
 use crate::validation::{GraspProblem, ValidGrasp};
 use crate::{Error, Result};
-use grasp::grasp_set::{Grasp, GraspSet};
+use grasp::grasp_set::Grasp;
 use scene::scene::{PlanningScene, Scene};
 
-/// One hand's use in a task: the hand, the chain that moves it, its grasp set for the object.
-#[derive(Debug, Clone, Copy)]
-pub struct HandUse<'a> {
-    /// The hand.
-    pub hand: &'a str,
-    /// The chain that moves it to and from the table (`None`: the hand's own).
-    pub chain: Option<&'a str>,
-    /// The hand's grasp set for the object.
-    pub set: &'a GraspSet,
-}
+pub use crate::task_plan::HandUse;
 
 /// A hand-over (the paper's regrasp task): the giving hand picks the object and holds it up
 /// at the hand-over point, the taking hand grasps it there, the giving hand lets go and
@@ -85,6 +79,9 @@ pub(crate) fn facing(object_pose: &Pose, grasp: &Grasp, towards: &Vector3<f64>) 
     ((object_pose * grasp.hand_pose).rotation * Vector3::z()).dot(towards)
 }
 
+/// The label of the step that carries the object to the hand-over.
+pub const HAND_OVER_CARRY_LABEL: &str = "carry to the hand-over";
+
 /// Headings about the vertical of each tilt of the object at the hand-over.
 pub(crate) const HAND_OVER_HEADINGS: usize = 8;
 
@@ -104,7 +101,96 @@ pub fn plan_hand_over(
     params: &PlannerParams,
 ) -> Result<TaskPlan> {
     let t0 = Instant::now();
-    let (giver, taker) = (&task.giver, &task.taker);
+    check_hands(robot, &task.giver, &task.taker)?;
+    let scene = PlanningScene::new(task.scene, task.object)?;
+    let prepared = Prepared::new(robot, task, &scene, params)?;
+    plan_in_rank_order(&prepared.problem, task.object, params, t0, |valid| {
+        prepared.attempt(task, valid).plan(params)
+    })
+}
+
+/// A hand-over whose giving hand the planner chooses: one of `pairs` of (giving, taking)
+/// hands, the giving hand picks the object and hands it over to its taking hand at the
+/// hand-over point, which takes it to `destination`.
+#[derive(Debug, Clone)]
+pub struct AnyHandOver<'a> {
+    /// The scene, world frame.
+    pub scene: &'a Scene,
+    /// The object (a body of the scene).
+    pub object: &'a str,
+    /// The (giving, taking) hands to choose from; ties of G go to the pair listed first.
+    pub pairs: Vec<(HandUse<'a>, HandUse<'a>)>,
+    /// Where the hands meet, robot frame: the object's centre is held there.
+    pub hand_over_point: nalgebra::Point3<f64>,
+    /// Where the taking hand puts the object.
+    pub destination: Destination,
+    /// The robot's current configuration.
+    pub start: &'a [f64],
+}
+
+/// Plans a hand-over with the pair of hands the planner chooses: the grasps of the giving
+/// hands of every pair are ranked together, each scored with its own arm's G_b, and validated
+/// in that merged order; the first valid one whose hand-over (to its pair's taking hand) can be
+/// planned is taken, as [`plan_hand_over`] does for one pair. A pair that cannot hand over
+/// (one hand twice, arms that share joints, no grasp of the taking hand valid at the place
+/// pose) is left out, and the error says why if none is left.
+pub fn plan_hand_over_any(
+    robot: &Robot,
+    task: &AnyHandOver,
+    params: &PlannerParams,
+) -> Result<TaskPlan> {
+    let t0 = Instant::now();
+    let scene = PlanningScene::new(task.scene, task.object)?;
+    let tasks: Vec<HandOverTask> = task
+        .pairs
+        .iter()
+        .map(|(giver, taker)| HandOverTask {
+            scene: task.scene,
+            object: task.object,
+            giver: *giver,
+            taker: *taker,
+            hand_over_point: task.hand_over_point,
+            destination: task.destination.clone(),
+            start: task.start,
+        })
+        .collect();
+    let mut prepared = Vec::new();
+    let mut left_out = Vec::new();
+    for t in &tasks {
+        let ready = check_hands(robot, &t.giver, &t.taker)
+            .and_then(|()| Prepared::new(robot, t, &scene, params));
+        match ready {
+            Ok(p) => prepared.push((t, p)),
+            Err(e @ (Error::InvalidInput(_) | Error::NoValidGrasp(_))) => {
+                left_out.push(format!("from {} to {}: {e}", t.giver.hand, t.taker.hand));
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    if prepared.is_empty() {
+        return Err(Error::NoValidGrasp(format!(
+            "no pair of hands can hand {} over: {}",
+            task.object,
+            left_out.join("; ")
+        )));
+    }
+    let candidates: Vec<Candidate> = prepared
+        .iter()
+        .map(|(t, p)| Candidate {
+            problem: &p.problem,
+            note: format!(" handing over to {}", t.taker.hand),
+        })
+        .collect();
+    plan_in_merged_order(&candidates, task.object, params, t0, |c, valid| {
+        let (t, p) = &prepared[c];
+        p.attempt(t, valid).plan(params)
+    })
+}
+
+/// Checks that the giving and the taking hand can hand over: two hands, each moving on its own
+/// chain (the giving hand must hold still while the taking one closes, and the other way
+/// round).
+fn check_hands(robot: &Robot, giver: &HandUse, taker: &HandUse) -> Result<()> {
     let giver_hand = robot.hand(giver.hand)?;
     let taker_hand = robot.hand(taker.hand)?;
     if giver_hand.name == taker_hand.name {
@@ -113,8 +199,6 @@ pub fn plan_hand_over(
             giver.hand
         )));
     }
-    // At the hand-over each hand moves on its own chain: the giving hand must hold still
-    // while the taking one closes, and the other way round.
     let giver_own = robot.chain(&giver_hand.chain)?;
     let taker_own = robot.chain(&taker_hand.chain)?;
     if giver_own.dofs.iter().any(|d| taker_own.dofs.contains(d)) {
@@ -124,62 +208,142 @@ pub fn plan_hand_over(
             giver.hand, taker.hand, giver_hand.chain, taker_hand.chain
         )));
     }
-    let scene = PlanningScene::new(task.scene, task.object)?;
-    let problem = GraspProblem::new(
-        robot,
-        giver.hand,
-        giver.chain,
-        giver.set,
-        &scene,
-        task.start,
-    )?;
-    // The taking hand's grasps that can put the object down at a place pose (with the giving
-    // arm back where it started); every grasp for a drop.
-    let place_ok: Vec<usize> = match &task.destination {
-        Destination::Place { pose } => {
-            let placed = scene.with_target_pose(scene.robot_base.inverse() * pose);
-            let at_place = GraspProblem::new(
-                robot,
-                taker.hand,
-                taker.chain,
-                taker.set,
-                &placed,
-                task.start,
-            )?;
-            let mut ok = Vec::new();
-            for i in 0..taker.set.len() {
-                if at_place.validate(i, &params.validation)?.is_ok() {
-                    ok.push(i);
+    Ok(())
+}
+
+/// What a hand-over of one pair of hands needs before its giving hand's grasps are tried: the
+/// giving hand's grasp problem, the taking hand's grasps that can put the object down, and the
+/// direction from the giving palm towards the taking one.
+struct Prepared<'s> {
+    problem: GraspProblem<'s>,
+    place_ok: Vec<usize>,
+    towards: Vector3<f64>,
+}
+
+impl<'s> Prepared<'s> {
+    fn new(
+        robot: &'s Robot,
+        task: &HandOverTask<'s>,
+        scene: &'s PlanningScene,
+        params: &PlannerParams,
+    ) -> Result<Self> {
+        let (giver, taker) = (&task.giver, &task.taker);
+        let problem =
+            GraspProblem::new(robot, giver.hand, giver.chain, giver.set, scene, task.start)?;
+        // The taking hand's grasps that can put the object down at a place pose (with the
+        // giving arm back where it started); every grasp for a drop.
+        let place_ok: Vec<usize> = match &task.destination {
+            Destination::Place { pose } => {
+                let placed = scene.with_target_pose(scene.robot_base.inverse() * pose);
+                let at_place = GraspProblem::new(
+                    robot,
+                    taker.hand,
+                    taker.chain,
+                    taker.set,
+                    &placed,
+                    task.start,
+                )?;
+                let mut ok = Vec::new();
+                for i in 0..taker.set.len() {
+                    if at_place.validate(i, &params.validation)?.is_ok() {
+                        ok.push(i);
+                    }
                 }
+                if ok.is_empty() {
+                    return Err(Error::NoValidGrasp(format!(
+                        "none of the {} grasps of hand {} can put {} down at the place pose",
+                        taker.set.len(),
+                        taker.hand,
+                        task.object
+                    )));
+                }
+                ok
             }
-            if ok.is_empty() {
-                return Err(Error::NoValidGrasp(format!(
-                    "none of the {} grasps of hand {} can put {} down at the place pose",
+            Destination::Drop { container } => {
+                let t = Instant::now();
+                let ok = drop_ok(robot, task, scene, container, params)?;
+                tracing::debug!(
+                    "{} of {} grasps of hand {} hold {} above {container} ({:.3} s)",
+                    ok.len(),
                     taker.set.len(),
                     taker.hand,
-                    task.object
-                )));
+                    task.object,
+                    t.elapsed().as_secs_f64()
+                );
+                if ok.is_empty() {
+                    return Err(Error::NoValidGrasp(format!(
+                        "none of the {} grasps of hand {} can hold {} above {container}",
+                        taker.set.len(),
+                        taker.hand,
+                        task.object
+                    )));
+                }
+                ok
             }
-            ok
-        }
-        Destination::Drop { .. } => (0..taker.set.len()).collect(),
-    };
-    // From the giving palm towards the taking one, at the start.
-    let towards = (robot.palm_pose(taker.hand, task.start)?.translation.vector
-        - robot.palm_pose(giver.hand, task.start)?.translation.vector)
-        .try_normalize(1e-9)
-        .unwrap_or_else(Vector3::y);
-    plan_in_rank_order(&problem, task.object, params, t0, |valid| {
+        };
+        // From the giving palm towards the taking one, at the start.
+        let towards = (robot.palm_pose(taker.hand, task.start)?.translation.vector
+            - robot.palm_pose(giver.hand, task.start)?.translation.vector)
+            .try_normalize(1e-9)
+            .unwrap_or_else(Vector3::y);
+        Ok(Prepared {
+            problem,
+            place_ok,
+            towards,
+        })
+    }
+
+    /// The hand-over of `task` from the valid grasp `valid` of the giving hand.
+    fn attempt<'t>(
+        &'t self,
+        task: &'t HandOverTask<'t>,
+        valid: &'t ValidGrasp,
+    ) -> HandOverAttempt<'t, 't> {
         HandOverAttempt {
             task,
-            problem: &problem,
+            problem: &self.problem,
             valid,
-            place_ok: &place_ok,
-            towards,
+            place_ok: &self.place_ok,
+            towards: self.towards,
         }
-        .plan(params)
-    })
+    }
 }
+
+/// The grasps of the taking hand that can hold the object above the container's opening, as
+/// it will drop it ([`drop_poses`]): valid there (the hand hits nothing, open or closed, and
+/// the taking arm on its chain reaches it free of collision, the giving arm where it started)
+/// at one of [`DROP_FILTER_HEADINGS`] headings of the object about the vertical. In set order.
+fn drop_ok(
+    robot: &Robot,
+    task: &HandOverTask,
+    scene: &PlanningScene,
+    container: &str,
+    params: &PlannerParams,
+) -> Result<Vec<usize>> {
+    let taker = &task.taker;
+    let poses = drop_poses(
+        scene,
+        container,
+        &scene.target_pose,
+        params.motion.drop_clearance,
+    )?;
+    let mut ok = vec![false; taker.set.len()];
+    for pose in poses.iter().step_by(DROP_HEADINGS / DROP_FILTER_HEADINGS) {
+        let above = scene.with_target_pose(*pose);
+        let at_drop =
+            GraspProblem::new(robot, taker.hand, taker.chain, taker.set, &above, task.start)?;
+        for (i, done) in ok.iter_mut().enumerate() {
+            if !*done && at_drop.validate(i, &params.validation)?.is_ok() {
+                *done = true;
+            }
+        }
+    }
+    Ok((0..taker.set.len()).filter(|&i| ok[i]).collect())
+}
+
+/// Headings of the object above a container at which [`drop_ok`] tries the taking hand's
+/// grasps (evenly spaced, every `DROP_HEADINGS / DROP_FILTER_HEADINGS`-th of the drop's).
+const DROP_FILTER_HEADINGS: usize = 12;
 
 /// A hand-over planned from one valid grasp of the giving hand.
 pub(crate) struct HandOverAttempt<'t, 'a> {
@@ -305,7 +469,7 @@ impl HandOverAttempt<'_, '_> {
         // The giving hand holds the object up at the hand-over point.
         let carry_world = giver_grip.holding_world();
         let (carry, _) = connect(&carry_world, &chain_dofs(giver)?, q_lift, q_meet, &m.rrt)?;
-        steps.motion("carry to the hand-over", &carry)?;
+        steps.motion(HAND_OVER_CARRY_LABEL, &carry)?;
         // The taking hand opens, approaches, moves in (it may touch the object now) and closes.
         let taker_arm = chain_dofs(taker)?;
         let q_taker_open = taker.with_hand(q_meet, &taker_grip.grasp.preshape_joints);

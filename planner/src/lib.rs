@@ -25,6 +25,7 @@ pub mod config;
 pub mod distance_map;
 pub mod error;
 pub mod hand_over;
+pub mod lifecycle;
 pub mod motion;
 pub mod params;
 pub mod pick;

@@ -24,8 +24,8 @@ use crate::motion::{
     chain_dofs, connect, end_of, moved, palm_ik, plan_reach, pregrasp_palm, straight, Motion, Steps,
 };
 use crate::params::PlannerParams;
-use crate::ranking::rank;
-use crate::task_plan::{ChosenGrasp, Destination, StageTimes, TaskPlan};
+use crate::ranking::{scene_map, scores_in};
+use crate::task_plan::{ChosenGrasp, Destination, HandUse, StageTimes, TaskPlan};
 use crate::validation::{GraspProblem, ValidGrasp};
 use crate::{Error, Result};
 use grasp::grasp_set::{Grasp, GraspSet};
@@ -61,6 +61,65 @@ pub fn plan_pick(robot: &Robot, task: &PickTask, params: &PlannerParams) -> Resu
     })
 }
 
+/// A pick whose hand the planner chooses: grasp the scene's target with whichever of `hands`
+/// can take it to `destination`.
+#[derive(Debug, Clone)]
+pub struct AnyHandPick<'a> {
+    /// The scene, world frame.
+    pub scene: &'a Scene,
+    /// The object to pick (a body of the scene).
+    pub object: &'a str,
+    /// The hands to choose from, each with its chain and its grasp set for the object; ties
+    /// of G go to the hand listed first.
+    pub hands: Vec<HandUse<'a>>,
+    /// Where the object goes.
+    pub destination: Destination,
+    /// The robot's current configuration.
+    pub start: &'a [f64],
+}
+
+/// Plans a pick with the hand the planner chooses: the grasps of every hand of `task.hands`
+/// are ranked together, each scored with its own arm's G_b, and validated in that merged
+/// order; the first valid one whose pick (with its own hand) can be planned is taken, as
+/// [`plan_pick`] does for one hand. [`ChosenGrasp::hand`] says which hand it is; the error
+/// counts each hand's rejections.
+pub fn plan_pick_any(
+    robot: &Robot,
+    task: &AnyHandPick,
+    params: &PlannerParams,
+) -> Result<TaskPlan> {
+    let t0 = Instant::now();
+    let scene = PlanningScene::new(task.scene, task.object)?;
+    let problems = task
+        .hands
+        .iter()
+        .map(|h| GraspProblem::new(robot, h.hand, h.chain, h.set, &scene, task.start))
+        .collect::<Result<Vec<_>>>()?;
+    let picks: Vec<PickTask> = task
+        .hands
+        .iter()
+        .map(|h| PickTask {
+            scene: task.scene,
+            object: task.object,
+            hand: h.hand,
+            chain: h.chain,
+            set: h.set,
+            destination: task.destination.clone(),
+            start: task.start,
+        })
+        .collect();
+    let candidates: Vec<Candidate> = problems
+        .iter()
+        .map(|problem| Candidate {
+            problem,
+            note: String::new(),
+        })
+        .collect();
+    plan_in_merged_order(&candidates, task.object, params, t0, |c, valid| {
+        plan_pick_with(robot, &problems[c], &picks[c], valid, params)
+    })
+}
+
 /// A plan's steps, its final configuration and the seconds its approach took to plan.
 pub(crate) type Planned = (Vec<Step>, Vec<f64>, f64);
 
@@ -74,43 +133,102 @@ pub(crate) fn plan_in_rank_order(
     t0: Instant,
     mut plan: impl FnMut(&ValidGrasp) -> Result<Planned>,
 ) -> Result<TaskPlan> {
-    if let Some(r) = problem.world().collision(&problem.start) {
-        return Err(Error::StartInvalid(format!(
-            "the robot's current configuration collides: {r}"
-        )));
+    let one = [Candidate {
+        problem,
+        note: String::new(),
+    }];
+    plan_in_merged_order(&one, object, params, t0, |_, valid| plan(valid))
+}
+
+/// One hand's grasps in a merged ranking: its grasp problem, and what the failure summary adds
+/// after "with hand H" (empty, or e.g. " handing over to left").
+pub(crate) struct Candidate<'p, 'a> {
+    pub(crate) problem: &'p GraspProblem<'a>,
+    pub(crate) note: String,
+}
+
+/// [`plan_in_rank_order`] over the grasps of several hands in one scene: each hand's grasps
+/// are scored on the one distance map of the scene, G_b from its own arm, and all of them are
+/// validated, best G first (ties: the candidates' order, then each one's rank), each with its
+/// own problem; `plan(candidate, valid)` plans a valid one. `max_grasps` counts the valid
+/// grasps of all candidates that could not be planned; the error counts the rejections of each.
+/// A candidate whose start configuration collides is left out; when all do, that is the error.
+/// With one candidate this is exactly [`plan_in_rank_order`]: the same order, plan and error.
+pub(crate) fn plan_in_merged_order(
+    candidates: &[Candidate],
+    object: &str,
+    params: &PlannerParams,
+    t0: Instant,
+    mut plan: impl FnMut(usize, &ValidGrasp) -> Result<Planned>,
+) -> Result<TaskPlan> {
+    let mut usable = Vec::new();
+    let mut start_collision = None;
+    for (c, candidate) in candidates.iter().enumerate() {
+        let problem = candidate.problem;
+        match problem.world().collision(&problem.start) {
+            Some(r) => {
+                start_collision.get_or_insert(r);
+            }
+            None => usable.push(c),
+        }
     }
-    let ranking = rank(problem, params)?;
+    let Some(&first) = usable.first() else {
+        return Err(match start_collision {
+            Some(r) => {
+                Error::StartInvalid(format!("the robot's current configuration collides: {r}"))
+            }
+            None => Error::InvalidInput(format!("no hand to pick {object} with")),
+        });
+    };
+    let t = Instant::now();
+    let map = scene_map(candidates[first].problem, params)?;
     let mut times = StageTimes {
-        distance_map: ranking.distance_map_seconds,
-        scoring: ranking.scoring_seconds,
+        distance_map: t.elapsed().as_secs_f64(),
         ..StageTimes::default()
     };
+    let t = Instant::now();
+    // (candidate, score), best first; a stable sort keeps the candidates' order on ties.
+    let mut merged = Vec::new();
+    for &c in &usable {
+        let problem = candidates[c].problem;
+        debug_assert!(std::ptr::eq(problem.scene, candidates[first].problem.scene));
+        merged.extend(
+            scores_in(problem, &map, params)?
+                .into_iter()
+                .map(|s| (c, s)),
+        );
+    }
+    merged.sort_by(|a, b| b.1.score.total_cmp(&a.1.score));
+    times.scoring = t.elapsed().as_secs_f64();
+    let merging = usable.len() > 1;
     let mut failures: Vec<String> = Vec::new();
-    let mut rejections = [0usize; 3];
-    let mut tested = 0;
+    let mut rejections = vec![[0usize; 3]; candidates.len()];
+    let mut tested_by = vec![0usize; candidates.len()];
     let t_val = Instant::now();
-    for (rank_pos, s) in ranking.scores.iter().enumerate() {
-        tested += 1;
+    for (rank_pos, (c, s)) in merged.iter().enumerate() {
+        let problem = candidates[*c].problem;
+        tested_by[*c] += 1;
         let valid = match problem.validate(s.index, &params.validation)? {
             Ok(v) => v,
             Err(r) => {
-                rejections[crate::validation::rejection_slot(&r)] += 1;
+                rejections[*c][crate::validation::rejection_slot(&r)] += 1;
                 continue;
             }
         };
         if failures.is_empty() {
             times.validation = t_val.elapsed().as_secs_f64();
         }
-        match plan(&valid) {
+        match plan(*c, &valid) {
             Ok((steps, final_q, approach_seconds)) => {
                 times.approach = approach_seconds;
                 times.total = t0.elapsed().as_secs_f64();
                 return Ok(TaskPlan {
                     steps,
                     grasp: Some(ChosenGrasp {
+                        hand: problem.hand.clone(),
                         index: s.index,
                         rank: rank_pos + 1,
-                        tested,
+                        tested: rank_pos + 1,
                         failed_plans: failures.len(),
                     }),
                     final_q,
@@ -119,18 +237,38 @@ pub(crate) fn plan_in_rank_order(
             }
             Err(e @ Error::PlanningDeadline { .. }) => return Err(e),
             Err(e) => {
-                tracing::debug!("grasp {} valid but not plannable: {e}", s.index);
-                failures.push(format!("grasp {} (rank {}): {e}", s.index, rank_pos + 1));
+                tracing::debug!(
+                    "grasp {} of hand {} valid but not plannable: {e}",
+                    s.index,
+                    problem.hand
+                );
+                failures.push(if merging {
+                    format!(
+                        "grasp {} of hand {} (rank {}): {e}",
+                        s.index,
+                        problem.hand,
+                        rank_pos + 1
+                    )
+                } else {
+                    format!("grasp {} (rank {}): {e}", s.index, rank_pos + 1)
+                });
                 if failures.len() >= params.motion.max_grasps {
                     break;
                 }
             }
         }
     }
-    let summary = format!(
-        "{} grasps tested for {} with hand {}: {} hit an obstacle, {} out of reach, {} arm in collision",
-        tested, object, problem.hand, rejections[0], rejections[1], rejections[2]
-    );
+    let summary = usable
+        .iter()
+        .map(|&c| {
+            let r = &rejections[c];
+            format!(
+                "{} grasps tested for {} with hand {}{}: {} hit an obstacle, {} out of reach, {} arm in collision",
+                tested_by[c], object, candidates[c].problem.hand, candidates[c].note, r[0], r[1], r[2]
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
     Err(Error::NoValidGrasp(if failures.is_empty() {
         summary
     } else {
@@ -143,11 +281,29 @@ pub(crate) fn plan_in_rank_order(
 }
 
 /// The palm poses (robot frame) that put the held object, kept upright as grasped, above the
-/// container's opening: a ring of headings about the vertical.
+/// container's opening: a ring of headings about the vertical ([`drop_poses`]).
 pub(crate) fn drop_palms(
     scene: &PlanningScene,
     container: &str,
     grasp: &Grasp,
+    object_pose: &Pose,
+    clearance: f64,
+) -> Result<Vec<Pose>> {
+    Ok(drop_poses(scene, container, object_pose, clearance)?
+        .into_iter()
+        .map(|pose| pose * grasp.hand_pose)
+        .collect())
+}
+
+/// Headings about the vertical of the object held above a container's opening.
+pub(crate) const DROP_HEADINGS: usize = 12;
+
+/// The object's poses (robot frame) above the container's opening, `clearance` above its rim:
+/// upright as in `object_pose`, turned about the vertical to each of [`DROP_HEADINGS`]
+/// headings, its centre over the opening's.
+pub(crate) fn drop_poses(
+    scene: &PlanningScene,
+    container: &str,
     object_pose: &Pose,
     clearance: f64,
 ) -> Result<Vec<Pose>> {
@@ -173,10 +329,10 @@ pub(crate) fn drop_palms(
     let centre = top.center();
     let object_aabb = scene.target.shape.compute_local_aabb();
     let mut out = Vec::new();
-    for k in 0..12 {
+    for k in 0..DROP_HEADINGS {
         let yaw = UnitQuaternion::from_axis_angle(
             &Vector3::z_axis(),
-            k as f64 * std::f64::consts::TAU / 12.0,
+            k as f64 * std::f64::consts::TAU / DROP_HEADINGS as f64,
         );
         let rotation = yaw * object_pose.rotation;
         // Lowest point of the object at this orientation, relative to its frame.
@@ -185,11 +341,10 @@ pub(crate) fn drop_palms(
             .iter()
             .map(|v| (rotation * v.coords).z)
             .fold(f64::INFINITY, f64::min);
-        let pose = Pose::from_parts(
+        out.push(Pose::from_parts(
             Translation3::new(centre.x, centre.y, top.maxs.z + clearance - low),
             rotation,
-        );
-        out.push(pose * grasp.hand_pose);
+        ));
     }
     Ok(out)
 }

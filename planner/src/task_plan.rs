@@ -47,12 +47,26 @@ pub struct StageTimes {
     pub total: f64,
 }
 
+/// One hand's use in a task: the hand, the chain that moves it, its grasp set for the object.
+#[derive(Debug, Clone, Copy)]
+pub struct HandUse<'a> {
+    /// The hand.
+    pub hand: &'a str,
+    /// The chain that moves it to and from the table (`None`: the hand's own).
+    pub chain: Option<&'a str>,
+    /// The hand's grasp set for the object.
+    pub set: &'a grasp::GraspSet,
+}
+
 /// What the chosen grasp was.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChosenGrasp {
+    /// The hand whose grasp it is (the one that picks the object).
+    pub hand: String,
     /// Index of the grasp in its set.
     pub index: usize,
-    /// Its position in the ranking, 1 = best.
+    /// Its position in the ranking, 1 = best (in the merged ranking of every hand when the
+    /// planner chose the hand).
     pub rank: usize,
     /// Grasps validated until it (it included).
     pub tested: usize,

@@ -72,9 +72,11 @@ pub(crate) enum Command {
         /// Objects whose grasp sets are loaded at start-up.
         #[arg(long, value_delimiter = ',', default_value = "object1,object2,object3")]
         objects: Vec<String>,
-        /// A task fails when the newest scene is older than this, seconds.
-        #[arg(long, default_value_t = 1.0)]
-        scene_max_age: f64,
+        /// A scene stamped further than this from the planner's clock (past or future) is
+        /// stale, seconds [default: the configuration's `[serve] scene_max_age`, 1 s]; the
+        /// other task-handling settings are in `[serve]` of the configuration.
+        #[arg(long)]
+        scene_max_age: Option<f64>,
         /// Status messages per second besides those on every change.
         #[arg(long, default_value_t = 1.0)]
         status_rate: f64,
@@ -87,6 +89,15 @@ pub(crate) enum Command {
         /// this from the planner's clock is refused as stale, seconds.
         #[arg(long, value_name = "SECONDS", default_value_t = auth::DEFAULT_WINDOW.as_secs_f64())]
         auth_window: f64,
+        /// Where the next plan id and the tasks in flight are kept across restarts [default:
+        /// $XDG_STATE_HOME/grasp-stack/planner-ROBOT.toml, else
+        /// ~/.local/state/grasp-stack/planner-ROBOT.toml].
+        #[arg(long)]
+        state_file: Option<PathBuf>,
+        /// Keep no state file: plan ids start at 1 and tasks in flight are forgotten on a
+        /// restart.
+        #[arg(long, conflicts_with = "state_file")]
+        no_state_file: bool,
         #[command(flatten)]
         key: auth::KeyArgs,
         #[command(flatten)]
@@ -120,7 +131,9 @@ pub(crate) enum Command {
         #[arg(long)]
         limit: Option<usize>,
     },
-    /// Plan a task; prints the plan as JSON (the content of the PLAN message).
+    /// Plan a task; prints the plan as JSON (the content of the PLAN message). Without
+    /// --hand the planner chooses the hand (and may hand over: the step to the hand-over is
+    /// labelled "hand over from A to B: ...").
     Plan {
         #[command(flatten)]
         problem: ProblemArgs,
@@ -315,8 +328,10 @@ pub(crate) struct ProblemArgs {
     /// Robot model.
     #[arg(long)]
     pub(crate) robot: String,
-    /// Hand of the robot (default: its first hand, as `planner serve` takes for a task
-    /// request without one).
+    /// Hand of the robot. Default for `plan` (as `planner serve` for a task request without
+    /// one): the planner chooses, ranking the grasps of every hand together and handing over
+    /// between the hands when no one hand can pick and deliver; a go-to moves the first hand.
+    /// Default for the other commands: the robot's first hand.
     #[arg(long)]
     pub(crate) hand: Option<String>,
     /// The target object (a body of the scene).
@@ -340,8 +355,8 @@ pub(crate) enum TaskKind {
     PickAndPlace,
     /// Move the hand's chain to the named pose `--pose`.
     GoTo,
-    /// Pick the object with `--hand`, hand it over to `--to-hand`, which sets it down at
-    /// `--place` (the paper's regrasp task).
+    /// Pick the object with `--hand` (default: the hand the planner chooses), hand it over to
+    /// `--to-hand`, which sets it down at `--place` (the paper's regrasp task).
     HandOver,
 }
 

@@ -19,6 +19,7 @@ mod commands;
 mod error;
 mod messages;
 mod serve;
+mod state_file;
 
 pub use error::{Error, Result};
 
@@ -62,10 +63,13 @@ fn run(cli: Cli) -> crate::Result<()> {
             status_rate,
             grasp_cache,
             auth_window,
+            state_file,
+            no_state_file,
             key,
             setup,
         } => {
-            if !(scene_max_age.is_finite() && scene_max_age > 0.0) {
+            let robot_name = robot.clone();
+            if scene_max_age.is_some_and(|a| !(a.is_finite() && a > 0.0)) {
                 return Err(crate::Error::InvalidInput(
                     "--scene-max-age must be positive".into(),
                 ));
@@ -84,8 +88,13 @@ fn run(cli: Cli) -> crate::Result<()> {
                 grasps: setup.grasps()?,
                 grasp_cache: planner::config::grasp_cache_dir_or(grasp_cache.as_deref())?,
                 objects,
-                scene_max_age: std::time::Duration::from_secs_f64(scene_max_age),
+                scene_max_age: scene_max_age.map(std::time::Duration::from_secs_f64),
                 status_rate,
+                state_file: if no_state_file {
+                    None
+                } else {
+                    state_file.or_else(|| state_file::default_path(&robot_name))
+                },
             })
         }
         Command::Plan {

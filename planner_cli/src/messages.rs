@@ -73,6 +73,32 @@ pub fn plan_message(plan: &TaskPlan, plan_id: i64, task_id: i64, utime: i64) -> 
     }
 }
 
+/// The TASK_STATUS entry of a task's report.
+pub fn task_state_message(r: &planner::lifecycle::TaskReport) -> lcmtypes::grasp::TaskState {
+    use lcmtypes::grasp::TaskState as M;
+    use planner::lifecycle::TaskState as S;
+    M {
+        requester: r.key.requester.clone(),
+        task_id: r.key.task_id,
+        state: match r.state {
+            S::Received => M::STATE_RECEIVED,
+            S::Queued => M::STATE_QUEUED,
+            S::Planning => M::STATE_PLANNING,
+            S::Planned => M::STATE_PLANNED,
+            S::Executing => M::STATE_EXECUTING,
+            S::Succeeded => M::STATE_SUCCEEDED,
+            S::Rejected => M::STATE_REJECTED,
+            S::Failed => M::STATE_FAILED,
+            S::Cancelled => M::STATE_CANCELLED,
+        },
+        plan_id: r.plan_id,
+        queue_position: i32::try_from(r.queue_position).unwrap_or(i32::MAX),
+        received_utime: r.received_utime,
+        changed_utime: r.changed_utime,
+        reason: r.reason.clone(),
+    }
+}
+
 /// A pose message as a pose, checked (finite, unit quaternion).
 pub fn pose_of(p: &lcmtypes::grasp::Pose) -> Result<robots::Pose, String> {
     scene::scene::pose_from_parts(&p.position, &p.orientation)

@@ -7,6 +7,9 @@
 //! - [`object_follow`]: how an object moves with the hands that hold it, the one rule of the
 //!   stack (the planner's plan replay, the pictures of a plan and the sim bridge use it).
 //! - `message` (feature `messages`): a `grasp.mocap_scene_t` message as a scene.
+//! - [`plausibility`]: whether a scene is physically plausible (finite poses within the
+//!   workspace, one robot base, every target object resting on a support or held), a pure
+//!   check before planning.
 //! - [`error`]: the crate's one error type.
 
 #![warn(missing_docs)]
@@ -15,6 +18,7 @@ pub mod error;
 #[cfg(feature = "messages")]
 pub mod message;
 pub mod object_follow;
+pub mod plausibility;
 pub mod scene;
 pub mod scene_generator;
 

@@ -7,6 +7,11 @@
 //! ([`integration_tests::signed`]); unsigned, wrongly keyed and replayed task requests are not
 //! planned and are counted by reason in PLANNER_STATUS; without a key the planner does not
 //! start, and with `--insecure` it runs and says so.
+//!
+//! No executor runs here: the planner is given a configuration in which the test's one robot
+//! state and scene stay fresh for an hour and a plan that no executor takes fails its task
+//! after 0.3 s, so that the next task is planned ([`test_config`]). The task lifecycle with
+//! the real executor is `task_lifecycle.rs`.
 
 use std::process::Stdio;
 use std::time::Duration;
@@ -17,10 +22,51 @@ use integration_tests::{
     TEST_LCM_URL,
 };
 use lcm::Message;
-use lcmtypes::grasp::{Body, MocapScene, PlannerStatus, Pose, RobotState, TaskRequest};
+use lcmtypes::grasp::{Body, MocapScene, PlannerStatus, Pose, RobotState, TaskRequest, TaskState};
 use serde_json::Value;
 
 type Lines = std::sync::mpsc::Receiver<String>;
+
+/// The shipped configuration with the `[serve]` timings of these tests (module docs), written
+/// into a file that lives as long as the test binary.
+fn test_config() -> std::path::PathBuf {
+    static CONFIG: std::sync::OnceLock<tempfile::TempPath> = std::sync::OnceLock::new();
+    CONFIG
+        .get_or_init(|| {
+            let shipped =
+                std::fs::read_to_string(workspace_root().join("planner/planner.toml")).unwrap();
+            let mut text = String::new();
+            for line in shipped.lines() {
+                let line = match line.split(" = ").next() {
+                    Some("scene_max_age") => "scene_max_age = 3600.0",
+                    Some("state_max_age") => "state_max_age = 3600.0",
+                    Some("executor_timeout") => "executor_timeout = 0.3",
+                    Some("input_timeout") => "input_timeout = 2.0",
+                    _ => line,
+                };
+                text.push_str(line);
+                text.push('\n');
+            }
+            let file = tempfile::NamedTempFile::new().unwrap();
+            std::fs::write(file.path(), text).unwrap();
+            file.into_temp_path()
+        })
+        .to_path_buf()
+}
+
+/// `msg` stamped now and signed: what a live sender publishes.
+fn fresh_scene(msg: &MocapScene) -> Vec<u8> {
+    let mut m = msg.clone();
+    m.utime = lcm::utime_now();
+    signed("MOCAP_SCENE", &m)
+}
+
+/// The same for a robot state.
+fn fresh_state(msg: &RobotState) -> Vec<u8> {
+    let mut m = msg.clone();
+    m.utime = lcm::utime_now();
+    signed("ROBOT_STATE", &m)
+}
 
 fn pose(x: f64, y: f64, z: f64) -> Pose {
     Pose {
@@ -65,7 +111,7 @@ fn scene(object: Pose, table_x: f64) -> MocapScene {
         .collect();
     assert!(bodies.iter().any(|b| b.name == "object2") && bodies.iter().any(|b| b.name == "table"));
     MocapScene {
-        utime: 1,
+        utime: lcm::utime_now(),
         seq: 1,
         num_bodies: bodies.len() as i32,
         bodies,
@@ -126,6 +172,8 @@ fn start_planner_with(ns: &Netns, extra: &[&std::ffi::OsStr]) -> (KillOnDrop, Li
         .command(built_bin("planner"))
         .args(["serve", "--robot", "hrp2", "--objects", "object2"])
         .args(["--lcm-url", TEST_LCM_URL])
+        .arg("--config")
+        .arg(test_config())
         .args(extra)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -164,17 +212,35 @@ fn next(out: &Lines, secs: u64, pred: impl FnMut(&str, &Value) -> bool) -> Value
 /// `lcmtool echo --verify` of PLAN and PLANNER_STATUS in the namespace, listening: the
 /// process (with its stderr lines, kept while it runs) and its stdout lines.
 fn echo_verified(ns: &Netns) -> ((KillOnDrop, Lines), Lines) {
-    let (child, out, err) = echo_ready(ns, "PLAN|PLANNER_STATUS", TEST_LCM_URL, &["--verify"]);
+    let (child, out, err) = echo_ready(
+        ns,
+        "PLAN|PLANNER_STATUS|TASK_STATUS",
+        TEST_LCM_URL,
+        &["--verify"],
+    );
     ((child, err), out)
 }
 
-fn failed(out: &Lines, task_id: i64) -> String {
-    let m = next(out, 30, |ch, m| {
-        ch == "PLANNER_STATUS"
-            && m["state"] == PlannerStatus::STATE_FAILED as i64
-            && m["task_id"] == task_id
+/// The entry of task `task_id` in the next TASK_STATUS that has it in `state`.
+fn task_entry(out: &Lines, secs: u64, task_id: i64, state: i8) -> Value {
+    let mut entry = Value::Null;
+    next(out, secs, |ch, m| {
+        ch == "TASK_STATUS"
+            && m["tasks"].as_array().unwrap().iter().any(|t| {
+                let hit = t["task_id"] == task_id && t["state"] == state as i64;
+                if hit {
+                    entry = t.clone();
+                }
+                hit
+            })
     });
-    m["reason"].as_str().unwrap().to_string()
+    entry
+}
+
+/// The reason task `task_id` failed, from TASK_STATUS.
+fn failed(out: &Lines, task_id: i64) -> String {
+    let t = task_entry(out, 30, task_id, TaskState::STATE_FAILED);
+    t["reason"].as_str().unwrap().to_string()
 }
 
 #[test]
@@ -189,8 +255,8 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     let good_scene = scene(pose(0.40, -0.15, 0.7), 0.65);
     let good_state = home_state();
     // Signed afresh for each publication (a copy sent again would be refused as replayed).
-    let good_scene = || signed("MOCAP_SCENE", &good_scene);
-    let good_state = || signed("ROBOT_STATE", &good_state);
+    let good_scene = || fresh_scene(&good_scene);
+    let good_state = || fresh_state(&good_state);
     let mut bad = Vec::new();
     for (ch, good) in [
         ("TASK_REQUEST", &good_task),
@@ -247,7 +313,7 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     assert!(r.contains("unknown object 'object9'"), "{r}");
 
     // A scene with a NaN pose.
-    let nan = signed("MOCAP_SCENE", &scene(pose(f64::NAN, -0.15, 0.7), 0.65));
+    let nan = fresh_scene(&scene(pose(f64::NAN, -0.15, 0.7), 0.65));
     publish(
         &ns,
         &[
@@ -259,7 +325,7 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     assert!(r.contains("object2") && r.contains("non-finite"), "{r}");
 
     // An object out of reach: a failure, not a hang.
-    let far = signed("MOCAP_SCENE", &scene(pose(1.6, 0.0, 0.7), 1.6));
+    let far = fresh_scene(&scene(pose(1.6, 0.0, 0.7), 1.6));
     publish(
         &ns,
         &[
@@ -314,7 +380,11 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
         [(3, "right"), (3, "left"), (4, "right"), (4, "left")]
     );
 
-    // Killed while planning, then restarted: the next request is served.
+    // Killed while planning, then restarted: the next request is served, the lost task is
+    // reported (FAILED: "planner restarted" when it was not planned yet; adopted and then
+    // failed for want of an executor when it was), the generation is new, and no plan id
+    // repeats.
+    let generation = next(&out, 10, |ch, _| ch == "PLANNER_STATUS")["generation"].clone();
     publish(
         &ns,
         &[
@@ -322,8 +392,21 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
             ("TASK_REQUEST", signed("TASK_REQUEST", &task(5, "object2"))),
         ],
     );
+    next(&out, 10, |ch, m| {
+        ch == "TASK_STATUS"
+            && m["tasks"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|t| t["task_id"] == 5 && t["state"] == TaskState::STATE_PLANNING as i64)
+    });
     planner.kill();
     let (_planner, _err) = start_planner(&ns);
+    let lost = failed(&out, 5);
+    assert!(
+        lost.contains("planner restarted") || lost.contains("neither started nor refused"),
+        "{lost}"
+    );
     publish(
         &ns,
         &[
@@ -333,10 +416,32 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
         ],
     );
     next(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 6);
+    let status = next(&out, 10, |ch, _| ch == "PLANNER_STATUS");
+    assert_ne!(
+        status["generation"], generation,
+        "a restart is a new generation"
+    );
     // Every plan of the recorded log, replayed from the robot state and scene published before
     // it (nothing executes them here), is within the limits and collision-free.
-    let checked = check_log(&recorder.finish());
+    let jsonl = recorder.finish();
+    let checked = check_log(&jsonl);
     assert!(checked.contains("check-plans: 0 problems;"), "{checked}");
+    let ids = plan_ids(&jsonl);
+    let mut unique = ids.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), ids.len(), "plan ids repeat: {ids:?}");
+}
+
+/// The ids of the plans of a decoded log, in order.
+fn plan_ids(jsonl: &std::path::Path) -> Vec<i64> {
+    std::fs::read_to_string(jsonl)
+        .unwrap()
+        .lines()
+        .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+        .filter(|e| e["channel"] == "PLAN")
+        .map(|e| e["msg"]["plan_id"].as_i64().unwrap())
+        .collect()
 }
 
 #[test]
@@ -390,9 +495,9 @@ fn a_missing_grasp_set_is_computed_at_start_up_with_progress_and_kept() {
         &[
             (
                 "MOCAP_SCENE",
-                signed("MOCAP_SCENE", &scene(pose(0.40, -0.15, 0.7), 0.65)),
+                fresh_scene(&scene(pose(0.40, -0.15, 0.7), 0.65)),
             ),
-            ("ROBOT_STATE", signed("ROBOT_STATE", &home_state())),
+            ("ROBOT_STATE", fresh_state(&home_state())),
             ("TASK_REQUEST", signed("TASK_REQUEST", &task(1, "object2"))),
         ],
     );
@@ -431,8 +536,8 @@ fn unsigned_wrongly_keyed_and_replayed_requests_are_refused_and_counted() {
     publish(
         &ns,
         &[
-            ("MOCAP_SCENE", signed("MOCAP_SCENE", &scene)),
-            ("ROBOT_STATE", signed("ROBOT_STATE", &home_state())),
+            ("MOCAP_SCENE", fresh_scene(&scene)),
+            ("ROBOT_STATE", fresh_state(&home_state())),
             ("TASK_REQUEST", task(11, "object2").encode().unwrap()),
             ("TASK_REQUEST", forged.encode().unwrap()),
             ("TASK_REQUEST", once.clone()),
@@ -474,7 +579,7 @@ fn unsigned_wrongly_keyed_and_replayed_requests_are_refused_and_counted() {
     assert_eq!(planned, [14], "only the authentic requests are planned");
     assert_eq!(last["tasks_received"], 2, "{last}");
     assert_eq!(refused(&last, "unsigned"), 3, "{last}");
-    assert_eq!(last["tasks_failed"], 0, "{last}");
+    // (Task 13's plan has no executor to take it: its task fails after 0.3 s.)
     // The log says why, once per reason so far (at powers of two: the 1st and 2nd unsigned).
     let lines: Vec<String> = err.try_iter().collect();
     for needle in [
@@ -561,7 +666,11 @@ fn without_a_key_the_planner_does_not_start_and_insecure_it_says_so() {
                 "MOCAP_SCENE",
                 scene(pose(0.40, -0.15, 0.7), 0.65).encode().unwrap(),
             ),
-            ("ROBOT_STATE", home_state().encode().unwrap()),
+            ("ROBOT_STATE", {
+                let mut state = home_state();
+                state.utime = lcm::utime_now();
+                state.encode().unwrap()
+            }),
             ("TASK_REQUEST", task(1, "object2").encode().unwrap()),
         ],
     );
