@@ -2,6 +2,7 @@
 
 use crate::codec::{Decoder, Encoder};
 use crate::error::{Error, Result};
+use crate::schema::{Described, Schema};
 
 /// An LCM message type: generated from a `.lcm` struct by `lcmgen`.
 pub trait Message: Sized {
@@ -60,37 +61,41 @@ pub struct TypeInfo {
     pub name: &'static str,
     /// The fingerprint.
     pub fingerprint: u64,
-    /// Decodes a whole message into JSON (fields under their `.lcm` names).
+    /// Decodes a whole message into JSON (fields under their `.lcm` names; non-finite numbers
+    /// as the strings of [`crate::json`]).
     pub decode_json: fn(&[u8]) -> Result<serde_json::Value>,
-    /// Encodes a whole message from JSON.
+    /// Encodes a whole message from JSON (as `decode_json` writes it).
     pub encode_json: fn(serde_json::Value) -> Result<Vec<u8>>,
+    /// The type's members and constants.
+    pub schema: fn() -> &'static Schema,
 }
 
 impl TypeInfo {
     /// The registry entry of `M`.
     pub const fn of<M>() -> TypeInfo
     where
-        M: Message + serde::Serialize + serde::de::DeserializeOwned,
+        M: Message + Described + serde::Serialize + serde::de::DeserializeOwned,
     {
         TypeInfo {
             name: M::TYPE_NAME,
             fingerprint: M::FINGERPRINT,
             decode_json: decode_json::<M>,
             encode_json: encode_json::<M>,
+            schema: M::schema,
         }
     }
 }
 
 fn decode_json<M: Message + serde::Serialize>(data: &[u8]) -> Result<serde_json::Value> {
     let msg = M::decode(data)?;
-    serde_json::to_value(&msg).map_err(|source| Error::Json {
+    crate::json::to_value(&msg).map_err(|source| Error::Json {
         type_name: M::TYPE_NAME,
         source,
     })
 }
 
 fn encode_json<M: Message + serde::de::DeserializeOwned>(v: serde_json::Value) -> Result<Vec<u8>> {
-    let msg: M = serde_json::from_value(v).map_err(|source| Error::Json {
+    let msg: M = crate::json::from_value(v).map_err(|source| Error::Json {
         type_name: M::TYPE_NAME,
         source,
     })?;

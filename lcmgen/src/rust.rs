@@ -1,8 +1,9 @@
 //! Emits Rust for a [`TypeSet`]: one module per LCM package, a struct per LCM struct, a
 //! newtype per enum, and a registry of every type.
 //!
-//! The generated code implements `lcm::Message` (encode, decode, fingerprint) and serde's
-//! `Serialize`/`Deserialize` with every field under its `.lcm` name. Scalars map to Rust
+//! The generated code implements `lcm::Message` (encode, decode, fingerprint), serde's
+//! `Serialize`/`Deserialize` with every field under its `.lcm` name, and
+//! `lcm::schema::Described` (members, dimensions and constants, for tools). Scalars map to Rust
 //! primitives (`byte` is `u8`, `boolean` is `bool`), constant-size dimensions of at most 32
 //! to arrays, all others to `Vec`. A struct's name loses its `_t` suffix and becomes
 //! UpperCamelCase (`mocap_scene_t` is `MocapScene`); members and constants keep their names.
@@ -361,6 +362,75 @@ impl<'a> Emitter<'a> {
             let _ = writeln!(out, "            {ident}: f_{},", m.name);
         }
         out.push_str("        })\n    }\n}\n\n");
+        self.emit_struct_schema(out, s, full, &name)?;
+        Ok(())
+    }
+
+    /// The `lcm::schema::Described` implementation of a struct: members and constants.
+    fn emit_struct_schema(
+        &self,
+        out: &mut String,
+        s: &StructDef,
+        full: &str,
+        name: &str,
+    ) -> Result<(), Error> {
+        const S: &str = "::lcm::schema";
+        let _ = writeln!(out, "impl {S}::Described for {name} {{");
+        let _ = writeln!(out, "    fn schema() -> &'static {S}::Schema {{");
+        let _ = writeln!(out, "        static SCHEMA: {S}::Schema = {S}::Schema {{");
+        let _ = writeln!(out, "            name: {full:?},");
+        let _ = writeln!(out, "            kind: {S}::Kind::Struct {{");
+        out.push_str("                members: &[\n");
+        for m in &s.members {
+            let ty = match &m.ty {
+                TypeRef::Primitive(p) => {
+                    format!("{S}::MemberType::Primitive({S}::Primitive::{p:?})")
+                }
+                TypeRef::Named(n) => format!(
+                    "{S}::MemberType::Named(<{} as {S}::Described>::schema)",
+                    self.type_path(n)
+                ),
+            };
+            let dims: Vec<String> = m
+                .dims
+                .iter()
+                .map(|d| match d {
+                    Dimension::Const(n) => format!("{S}::Dim::Const({n})"),
+                    Dimension::Var(v) => format!("{S}::Dim::Var({v:?})"),
+                })
+                .collect();
+            let _ = writeln!(
+                out,
+                "                    {S}::Member {{ name: {:?}, ty: {ty}, dims: &[{}] }},",
+                m.name,
+                dims.join(", ")
+            );
+        }
+        out.push_str("                ],\n                constants: &[\n");
+        for c in &s.constants {
+            let value = match c.ty {
+                Primitive::Float | Primitive::Double => {
+                    let v: f64 = c.value.parse().map_err(|_| {
+                        Error::Semantic(format!("{full}.{}: bad value {}", c.name, c.value))
+                    })?;
+                    format!("{S}::ConstValue::Float({v:?})")
+                }
+                _ => {
+                    let v = crate::parse::parse_int(&c.value).ok_or_else(|| {
+                        Error::Semantic(format!("{full}.{}: bad value {}", c.name, c.value))
+                    })?;
+                    format!("{S}::ConstValue::Int({v})")
+                }
+            };
+            let _ = writeln!(
+                out,
+                "                    {S}::Constant {{ name: {:?}, ty: {S}::Primitive::{:?}, value: {value} }},",
+                c.name, c.ty
+            );
+        }
+        out.push_str(
+            "                ],\n            },\n        };\n        &SCHEMA\n    }\n}\n\n",
+        );
         Ok(())
     }
 
@@ -412,6 +482,16 @@ impl<'a> Emitter<'a> {
         let _ = writeln!(
             out,
             "    fn decode_body(dec: &mut ::lcm::codec::Decoder<'_>) -> ::lcm::Result<Self> {{\n        let v = dec.read_i32()?;\n        {name}::from_value(v).ok_or(::lcm::Error::UnknownEnumValue {{ type_name: {full:?}, value: v }})\n    }}\n}}\n"
+        );
+        let values: Vec<String> = e
+            .values
+            .iter()
+            .map(|(v, value)| format!("({v:?}, {value})"))
+            .collect();
+        let _ = writeln!(
+            out,
+            "impl ::lcm::schema::Described for {name} {{\n    fn schema() -> &'static ::lcm::schema::Schema {{\n        static SCHEMA: ::lcm::schema::Schema = ::lcm::schema::Schema {{\n            name: {full:?},\n            kind: ::lcm::schema::Kind::Enum {{ values: &[{}] }},\n        }};\n        &SCHEMA\n    }}\n}}\n",
+            values.join(", ")
         );
     }
 }

@@ -30,6 +30,12 @@ pub enum Error {
     /// Bad arguments.
     #[error("{0}")]
     Usage(String),
+    /// A constant name that the field's type does not have.
+    #[error("{0}")]
+    Constant(String),
+    /// A log file that `json2log` did not write, because of the error.
+    #[error("{1} ({0} not written)")]
+    NotWritten(String, Box<Error>),
 }
 
 /// The type named `name`: its full LCM name (`grasp.pose_t`) or, when unambiguous, its
@@ -64,13 +70,15 @@ fn unhex(s: &str) -> Option<Vec<u8>> {
 
 /// One message as a JSON object: `event` (logs only), `channel`, `utime`, `type` and `msg`;
 /// a message that is not of a known type, or does not decode, carries `type` (null when
-/// unknown), `fingerprint`, `error` and its bytes as `data_hex` instead of `msg`.
+/// unknown), `fingerprint`, `error` and its bytes as `data_hex` instead of `msg`. With
+/// `names`, the fields that own constants show them by name ([`crate::names::write_names`]).
 pub fn event_to_json(
     registry: &Registry,
     event: Option<i64>,
     channel: &str,
     utime: i64,
     data: &[u8],
+    names: bool,
 ) -> Value {
     let mut o = Map::new();
     if let Some(n) = event {
@@ -81,7 +89,10 @@ pub fn event_to_json(
     let fingerprint = lcm::fingerprint_of(data);
     match registry.identify(data) {
         Some(t) => match (t.decode_json)(data) {
-            Ok(msg) => {
+            Ok(mut msg) => {
+                if names {
+                    crate::names::write_names((t.schema)(), &mut msg);
+                }
                 o.insert("type".into(), json!(t.name));
                 o.insert("msg".into(), msg);
             }
@@ -119,6 +130,13 @@ pub struct JsonEvent {
     pub data: Vec<u8>,
 }
 
+/// A message of type `t` from its JSON (constant names taken where integers go, see
+/// [`crate::names`]), encoded.
+pub fn encode_msg(t: &TypeInfo, mut msg: Value) -> Result<Vec<u8>, Error> {
+    crate::names::resolve_names((t.schema)(), &mut msg)?;
+    Ok((t.encode_json)(msg)?)
+}
+
 /// The reverse of [`event_to_json`]: event number (when the JSON has one), channel, utime and
 /// encoded bytes.
 pub fn json_to_event(registry: &Registry, v: Value) -> Result<JsonEvent, Error> {
@@ -153,7 +171,7 @@ pub fn json_to_event(registry: &Registry, v: Value) -> Result<JsonEvent, Error> 
             .and_then(Value::as_str)
             .ok_or_else(|| Error::Event("\"msg\" needs a \"type\"".into()))?;
         let t = find_type(registry, name)?;
-        return Ok(event_of((t.encode_json)(msg)?));
+        return Ok(event_of(encode_msg(t, msg)?));
     }
     if let Some(h) = o.get("data_hex").and_then(Value::as_str) {
         let data = unhex(h).ok_or_else(|| Error::Event("\"data_hex\" is not hex".into()))?;
@@ -181,7 +199,7 @@ mod tests {
         unknown[0] ^= 0xff;
         let truncated = good[..20].to_vec();
         for data in [good, unknown, truncated] {
-            let v = event_to_json(reg, Some(3), "CH", 42, &data);
+            let v = event_to_json(reg, Some(3), "CH", 42, &data, false);
             let back = json_to_event(reg, v.clone()).unwrap();
             let want = JsonEvent {
                 event: Some(3),
@@ -191,11 +209,11 @@ mod tests {
             };
             assert_eq!(back, want, "{v}");
             // Without a number (lines of `echo`): none.
-            let v = event_to_json(reg, None, "CH", 42, &data);
+            let v = event_to_json(reg, None, "CH", 42, &data, false);
             assert_eq!(json_to_event(reg, v).unwrap().event, None);
         }
         for bad in [json!(-1), json!(1.5), json!("3")] {
-            let mut v = event_to_json(reg, Some(3), "CH", 42, &[1, 2, 3]);
+            let mut v = event_to_json(reg, Some(3), "CH", 42, &[1, 2, 3], false);
             v["event"] = bad.clone();
             let err = json_to_event(reg, v).unwrap_err().to_string();
             assert!(
@@ -203,7 +221,7 @@ mod tests {
                 "{bad}: {err}"
             );
         }
-        let v = event_to_json(reg, None, "CH", 1, &[1, 2, 3]);
+        let v = event_to_json(reg, None, "CH", 1, &[1, 2, 3], false);
         assert_eq!(v["type"], Value::Null);
         assert_eq!(v["fingerprint"], Value::Null);
         assert_eq!(v["data_hex"], "010203");

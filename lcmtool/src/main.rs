@@ -10,16 +10,23 @@
 //! ```
 //!
 //! `pub` signs a message whose type has an `auth` field (`grasp.plan_t`, `task_request_t`,
-//! `mocap_scene_t`, `robot_state_t`, `reset_request_t`) with the key of `--key-file FILE` or
-//! `$GRASP_STACK_KEY_FILE`, as sender `lcmtool` (`--sender`); the JSON may leave `auth` out.
+//! `executor_status_t`, …) with the key of `--key-file FILE` or `$GRASP_STACK_KEY_FILE`, as
+//! sender `lcmtool` (`--sender`); the JSON may leave `auth` out.
 //! Without a key such a message is published as the JSON gives it (unsigned, unless the JSON
 //! carries a tag), with a warning; `--insecure` says that is meant and drops the warning.
 //! `echo --verify` checks the tags of what it prints with the same key (docs/security.md).
 //!
 //! A message of a type this build does not know is printed with its fingerprint and its bytes
 //! in hex, never dropped; `json2log` writes such lines back byte for byte.
+//!
+//! The JSON (docs/lcmtool.md): non-finite numbers are the strings `"NaN"`, `"Infinity"`,
+//! `"-Infinity"` (`lcm::json`), so that `log2json | json2log` gives back the same bytes;
+//! `pub` and `json2log` take the contract's constant names where an integer goes
+//! (`"task": "TASK_PICK_AND_DROP"`), and `echo --names` and `log2json --names` print them.
+//! `json2log` writes its log whole or not at all.
 
 mod jsonl;
+mod names;
 mod signing;
 
 use std::io::{BufRead, Write};
@@ -70,13 +77,19 @@ enum Command {
         /// The key file for --verify (64 hex characters).
         #[arg(long, value_name = "FILE", env = auth::KEY_ENV)]
         key_file: Option<PathBuf>,
+        /// Print a field that owns constants by the constant's name ("state": "STATE_DONE"),
+        /// see docs/lcmtool.md.
+        #[arg(long)]
+        names: bool,
     },
     /// Encode a JSON message, sign it if its type has an `auth` field, and publish it.
     ///
-    /// A type with `auth` (plan_t, task_request_t, mocap_scene_t, robot_state_t,
-    /// reset_request_t) is signed with the key of --key-file (or $GRASP_STACK_KEY_FILE); its JSON
-    /// may leave `auth` out. Without a key it is published as the JSON gives it (unsigned unless
-    /// the JSON carries a tag) with a warning; --insecure publishes it so without the warning.
+    /// A type with `auth` (plan_t, task_request_t, executor_status_t, …) is signed with the key
+    /// of --key-file (or $GRASP_STACK_KEY_FILE); its JSON may leave `auth` out. Without a key it
+    /// is published as the JSON gives it (unsigned unless the JSON carries a tag) with a warning;
+    /// --insecure publishes it so without the warning. An integer field takes the name of one
+    /// of its type's constants of that integer type ("task": "TASK_PICK_AND_DROP"); a float
+    /// takes "NaN", "Infinity", "-Infinity".
     Pub {
         /// The channel to publish on.
         channel: String,
@@ -109,10 +122,18 @@ enum Command {
         /// Only events on channels matching this regular expression (anchored).
         #[arg(long)]
         channel: Option<String>,
+        /// Print a field that owns constants by the constant's name ("state": "STATE_DONE"),
+        /// see docs/lcmtool.md.
+        #[arg(long)]
+        names: bool,
     },
     /// Write JSON lines (as log2json prints them) into an LCM log file. Each event keeps the
     /// number its line gives ("event"); a line without one is numbered after the previous
     /// event (from 0), so log2json then json2log gives back the same file, byte for byte.
+    ///
+    /// Constant names and "NaN", "Infinity", "-Infinity" are read as `pub` reads them. The log
+    /// is written to a temporary file next to FILE and renamed to FILE only when every line
+    /// has been written: on an error, the line is named and FILE is left as it was.
     Json2log {
         /// The JSON lines file; `-` for standard input.
         jsonl: PathBuf,
@@ -164,6 +185,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             timeout,
             verify,
             key_file,
+            names,
         } => {
             let mut checker = if verify {
                 let path = key_file.ok_or_else(|| {
@@ -204,7 +226,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                 {
                     Ok(m) => {
                         let mut line =
-                            event_to_json(registry, None, &m.channel, m.recv_utime, &m.data);
+                            event_to_json(registry, None, &m.channel, m.recv_utime, &m.data, names);
                         if let Some(c) = checker.as_mut() {
                             if let Some(verdict) = c.check(&m.channel, &m.data) {
                                 line["auth"] = serde_json::Value::String(verdict);
@@ -240,8 +262,9 @@ fn run(cli: Cli) -> Result<(), Error> {
                     .map_err(|e| Error::Io(s[1..].to_string(), e))?,
                 s => s.to_string(),
             };
-            let value: serde_json::Value = serde_json::from_str(&text)
+            let mut value: serde_json::Value = serde_json::from_str(&text)
                 .map_err(|e| Error::Json(format!("the message for {}", info.name), e))?;
+            names::resolve_names((info.schema)(), &mut value)?;
             let data = match signing::signer_of(info.name) {
                 Some(sign) => {
                     let security = match key.security() {
@@ -282,7 +305,11 @@ fn run(cli: Cli) -> Result<(), Error> {
             );
             Ok(())
         }
-        Command::Log2json { file, channel } => {
+        Command::Log2json {
+            file,
+            channel,
+            names,
+        } => {
             let filter = channel
                 .map(|c| regex::Regex::new(&format!("^(?:{c})$")))
                 .transpose()
@@ -298,56 +325,145 @@ fn run(cli: Cli) -> Result<(), Error> {
                     &event.channel,
                     event.utime,
                     &event.data,
+                    names,
                 ))?;
             }
             Ok(())
         }
-        Command::Json2log { jsonl, file } => {
-            let input: Box<dyn BufRead> = if jsonl.as_os_str() == "-" {
-                Box::new(std::io::BufReader::new(std::io::stdin()))
-            } else {
-                let f = std::fs::File::open(&jsonl)
-                    .map_err(|e| Error::Io(jsonl.display().to_string(), e))?;
-                Box::new(std::io::BufReader::new(f))
-            };
-            let mut writer = NumberedLogWriter::create(&file)?;
-            for (i, line) in input.lines().enumerate() {
-                let line = line.map_err(|e| Error::Io(jsonl.display().to_string(), e))?;
-                if line.trim().is_empty() {
-                    continue;
-                }
-                let where_ = format!("{} line {}", jsonl.display(), i + 1);
-                let value: serde_json::Value =
-                    serde_json::from_str(&line).map_err(|e| Error::Json(where_.clone(), e))?;
-                let event = json_to_event(registry, value)
-                    .map_err(|e| Error::Line(where_.clone(), Box::new(e)))?;
-                writer
-                    .write(&event)
-                    .map_err(|e| Error::Line(where_, Box::new(e)))?;
-            }
-            writer.finish()?;
-            Ok(())
-        }
+        Command::Json2log { jsonl, file } => json2log(registry, &jsonl, &file)
+            .map_err(|e| Error::NotWritten(file.display().to_string(), Box::new(e))),
     }
+}
+
+/// `json2log`: every line of `jsonl` into a temporary log next to `file`, renamed to `file`
+/// when all went well; on an error the temporary file is removed and `file` left as it was.
+fn json2log(
+    registry: &lcm::Registry,
+    jsonl: &std::path::Path,
+    file: &std::path::Path,
+) -> Result<(), Error> {
+    let (input, input_name): (Box<dyn BufRead>, String) = if jsonl.as_os_str() == "-" {
+        (
+            Box::new(std::io::BufReader::new(std::io::stdin())),
+            "standard input".into(),
+        )
+    } else {
+        let f =
+            std::fs::File::open(jsonl).map_err(|e| Error::Io(jsonl.display().to_string(), e))?;
+        (
+            Box::new(std::io::BufReader::new(f)),
+            jsonl.display().to_string(),
+        )
+    };
+    let mut writer = NumberedLogWriter::create(file)?;
+    for (i, line) in input.lines().enumerate() {
+        let where_ = format!("{input_name} line {}", i + 1);
+        let line = line.map_err(|e| Error::Io(where_.clone(), e))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let value: serde_json::Value =
+            serde_json::from_str(&line).map_err(|e| Error::Json(where_.clone(), e))?;
+        let event =
+            json_to_event(registry, value).map_err(|e| Error::Line(where_.clone(), Box::new(e)))?;
+        writer
+            .write(&event)
+            .map_err(|e| Error::Line(where_, Box::new(e)))?;
+    }
+    writer.finish()
 }
 
 /// Writes an LCM log file as [`lcm::log::LogWriter`] does (the same format: sync word, event
 /// number, utime, channel length, data length, channel, data; all big-endian), but with the
-/// event numbers `json2log`'s input gives, where `LogWriter` numbers the events itself.
+/// event numbers `json2log`'s input gives, where `LogWriter` numbers the events itself; and
+/// atomically: into a new temporary file in the same directory, renamed to the log's path by
+/// [`NumberedLogWriter::finish`], removed if the writer is dropped before.
 struct NumberedLogWriter {
-    path: PathBuf,
+    temp: TempFile,
     file: std::io::BufWriter<std::fs::File>,
     next_event: i64,
 }
 
-impl NumberedLogWriter {
-    fn create(path: &std::path::Path) -> Result<NumberedLogWriter, Error> {
-        let file = std::fs::File::create(path).map_err(|source| lcm::Error::LogIo {
+/// A new file next to `path` that is removed when dropped, unless renamed to `path`.
+struct TempFile {
+    /// The temporary file (removed on drop while set).
+    temp: Option<PathBuf>,
+    /// Where it goes.
+    path: PathBuf,
+}
+
+impl TempFile {
+    /// Creates `.NAME.PID-K.tmp` in `path`'s directory (a name nobody else has: created
+    /// exclusively, with the permissions a new file of `File::create` gets).
+    fn create(path: &std::path::Path) -> Result<(TempFile, std::fs::File), Error> {
+        let io = |source| lcm::Error::LogIo {
             path: path.to_path_buf(),
             source,
+        };
+        let name = path.file_name().ok_or_else(|| {
+            io(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a file name",
+            ))
         })?;
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let mut k = 0u32;
+        loop {
+            let mut temp_name = std::ffi::OsString::from(".");
+            temp_name.push(name);
+            temp_name.push(format!(".{}-{k}.tmp", std::process::id()));
+            let temp = dir.join(temp_name);
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&temp)
+            {
+                Ok(f) => {
+                    return Ok((
+                        TempFile {
+                            temp: Some(temp),
+                            path: path.to_path_buf(),
+                        },
+                        f,
+                    ))
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && k < 100 => k += 1,
+                Err(e) => return Err(io(e).into()),
+            }
+        }
+    }
+
+    /// Renames the file to its path.
+    fn persist(mut self) -> Result<(), Error> {
+        let temp = self.temp.take().expect("set until persisted");
+        if let Err(source) = std::fs::rename(&temp, &self.path) {
+            let _ = std::fs::remove_file(&temp);
+            return Err(lcm::Error::LogIo {
+                path: self.path.clone(),
+                source,
+            }
+            .into());
+        }
+        Ok(())
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        if let Some(t) = self.temp.take() {
+            let _ = std::fs::remove_file(t);
+        }
+    }
+}
+
+impl NumberedLogWriter {
+    fn create(path: &std::path::Path) -> Result<NumberedLogWriter, Error> {
+        let (temp, file) = TempFile::create(path)?;
         Ok(NumberedLogWriter {
-            path: path.to_path_buf(),
+            temp,
             file: std::io::BufWriter::new(file),
             next_event: 0,
         })
@@ -376,7 +492,7 @@ impl NumberedLogWriter {
         h.extend_from_slice(&data_len.to_be_bytes());
         h.extend_from_slice(channel);
         let io = |source| lcm::Error::LogIo {
-            path: self.path.clone(),
+            path: self.temp.path.clone(),
             source,
         };
         self.file.write_all(&h).map_err(io)?;
@@ -385,11 +501,15 @@ impl NumberedLogWriter {
         Ok(())
     }
 
-    fn finish(mut self) -> Result<(), Error> {
-        self.file.flush().map_err(|source| lcm::Error::LogIo {
-            path: self.path.clone(),
+    /// Flushes the log to the disk and renames it into place.
+    fn finish(self) -> Result<(), Error> {
+        let io = |source| lcm::Error::LogIo {
+            path: self.temp.path.clone(),
             source,
-        })?;
-        Ok(())
+        };
+        let file = self.file.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        drop(file);
+        self.temp.persist()
     }
 }

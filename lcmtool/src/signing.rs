@@ -2,7 +2,9 @@
 //! `echo --verify`.
 
 use auth::{Key, Security, Signed, Signer, Verifier};
-use lcmtypes::grasp::{MocapScene, Plan, ResetRequest, RobotState, TaskRequest};
+use lcmtypes::grasp::{
+    ExecutorStatus, MocapScene, Plan, ResetRequest, RobotState, TaskRequest, TaskStatus,
+};
 
 use crate::jsonl::Error;
 
@@ -39,6 +41,8 @@ const SIGNED: &[SignedType] = &[
     entry::<MocapScene>(),
     entry::<RobotState>(),
     entry::<ResetRequest>(),
+    entry::<ExecutorStatus>(),
+    entry::<TaskStatus>(),
 ];
 
 fn sign_json<M: Signed + serde::de::DeserializeOwned>(
@@ -46,7 +50,7 @@ fn sign_json<M: Signed + serde::de::DeserializeOwned>(
     channel: &str,
     signer: &mut Signer,
 ) -> Result<Vec<u8>, Error> {
-    let mut msg: M = serde_json::from_value(value).map_err(|source| lcm::Error::Json {
+    let mut msg: M = lcm::json::from_value(value).map_err(|source| lcm::Error::Json {
         type_name: M::TYPE_NAME,
         source,
     })?;

@@ -228,6 +228,9 @@ pub struct ServeSettings {
     /// fails the task; so does an executor whose state stops arriving for this long while it
     /// runs the task's plan.
     pub executor_timeout: f64,
+    /// After a plan ends, the next task is planned this many seconds later, from a scene in
+    /// which what the robot released has come to rest (the sim bridge lets it fall).
+    pub settle_time: f64,
     /// TASK_STATUS and PLANNER_STATUS messages at most, each, per second (one per change,
     /// changes coming faster are gathered into one message).
     pub max_status_rate: f64,
@@ -244,6 +247,7 @@ impl Default for ServeSettings {
             state_max_age: 0.5,
             input_timeout: 5.0,
             executor_timeout: 5.0,
+            settle_time: 1.0,
             max_status_rate: 20.0,
             workspace_radius: 50.0,
         }
@@ -266,6 +270,12 @@ impl ServeSettings {
                     "serve.{name} must be positive, got {v}"
                 )));
             }
+        }
+        if !(self.settle_time.is_finite() && self.settle_time >= 0.0) {
+            return Err(Error::InvalidInput(format!(
+                "serve.settle_time must be zero or positive, got {}",
+                self.settle_time
+            )));
         }
         if self.queue_size == 0 {
             return Err(Error::InvalidInput(

@@ -193,6 +193,8 @@ pub struct Lifecycle<R> {
     planning: Option<TaskKey>,
     /// The task whose plan was published and has not ended (PLANNED or EXECUTING).
     handed: Option<TaskKey>,
+    /// When the last task whose plan was with the executor ended.
+    handed_ended: Option<i64>,
     /// Final tasks, oldest first (at most `history`).
     finished: VecDeque<TaskKey>,
     /// Reports not yet published, in order.
@@ -211,6 +213,7 @@ impl<R> Lifecycle<R> {
             queue: VecDeque::new(),
             planning: None,
             handed: None,
+            handed_ended: None,
             finished: VecDeque::new(),
             changes: Vec::new(),
             outcomes: Outcomes::default(),
@@ -385,6 +388,11 @@ impl<R> Lifecycle<R> {
         Some((key, r.plan_id, r.state, r.changed_utime))
     }
 
+    /// When the last task whose plan was with the executor ended, if one did.
+    pub fn handed_ended(&self) -> Option<i64> {
+        self.handed_ended
+    }
+
     /// The executor reported `event` for `plan_id` (with its reason). Returns the task it
     /// moved, if the plan is the task's whose plan is with the executor.
     pub fn executor(
@@ -396,10 +404,21 @@ impl<R> Lifecycle<R> {
     ) -> Option<TaskKey> {
         let key = self.handed.clone()?;
         let r = self.records.get(&key)?;
+        let cancelled = r.cancel_requested;
         if r.plan_id != plan_id || plan_id == 0 {
+            // Cancelled before the executor took the plan: the stop it reports carries the
+            // plan it ran before (or none), and it will refuse ours while stopped.
+            if cancelled && r.state == TaskState::Planned && event == ExecutorEvent::Stopped {
+                self.finish(
+                    &key,
+                    TaskState::Cancelled,
+                    format!("cancelled before the executor started its plan: {reason}"),
+                    now,
+                );
+                return Some(key);
+            }
             return None;
         }
-        let cancelled = r.cancel_requested;
         match event {
             ExecutorEvent::Executing => {
                 if r.state == TaskState::Planned {
@@ -576,6 +595,7 @@ impl<R> Lifecycle<R> {
         }
         if self.handed.as_ref() == Some(key) {
             self.handed = None;
+            self.handed_ended = Some(now);
         }
         if self.planning.as_ref() == Some(key) {
             self.planning = None;

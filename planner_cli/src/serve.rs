@@ -229,7 +229,16 @@ pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
             recv(periodic) -> _ => p.periodic(),
             recv(flush) -> _ => p.check_handed(),
         }
-        if p.tasks.planning().is_none() && p.tasks.handed().is_none() && p.tasks.next().is_some() {
+        let busy = match (p.tasks.planning(), p.tasks.handed()) {
+            (Some(k), _) => Some(format!("waiting: {k} is being planned")),
+            (None, Some((k, plan_id, _, _))) => Some(format!(
+                "waiting: the executor is running plan {plan_id} ({k})"
+            )),
+            (None, None) => None,
+        };
+        if let (Some(why), true) = (&busy, p.tasks.next().is_some()) {
+            p.tasks.wait(why, lcm::utime_now());
+        } else if p.tasks.next().is_some() {
             // Plan from the newest scene and robot state: take what arrived meanwhile first.
             while let Ok(m) = scenes.receiver().try_recv() {
                 p.on_scene(m);
@@ -610,6 +619,14 @@ impl Planner {
                 ))
             }
             _ => {}
+        }
+        if let Some(end) = self.tasks.handed_ended() {
+            if age(end, now) < self.settings.settle_time {
+                return Err(Wait {
+                    reason: "the scene settles after the last plan".into(),
+                    times_out: false,
+                });
+            }
         }
         let (scene, stamp) = match (&self.scene, &self.scene_refusal) {
             (_, Some(why)) => return Err(wait(format!("the newest scene was refused: {why}"))),

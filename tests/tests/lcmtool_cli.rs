@@ -252,8 +252,8 @@ fn log_to_json_to_log_is_byte_identical_event_numbers_included() {
 
 /// Doubles that a float parser without exact rounding gets wrong by one unit in the last place
 /// (0.1 + 0.2, 1/3, a demo's joint values), the extremes, and the extreme integers: through
-/// `log2json | json2log` the log comes back byte for byte. (Non-finite numbers are not yet
-/// representable in the JSON: they print as null.)
+/// `log2json | json2log` the log comes back byte for byte. (Non-finite numbers, and every
+/// type of the contract: `every_type_and_every_awkward_number_round_trips_exactly`.)
 #[test]
 fn awkward_numbers_round_trip_through_json_exactly() {
     let doubles = [
@@ -534,5 +534,752 @@ fn pub_with_a_bad_key_fails_before_sending_anything() {
     says(
         command_fails(&mut lcmtool_cmd(&["echo", "--verify", "--count", "1"])),
         "--verify needs a key",
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Logs that round-trip exactly: non-finite numbers, every type, constant names, atomic writes.
+
+/// Writes `events` (utime, channel, data) into a new log `path` with `lcm::log::LogWriter`.
+fn write_log(path: &std::path::Path, events: &[(i64, String, Vec<u8>)]) {
+    let mut w = lcm::log::LogWriter::create(path).unwrap();
+    for (utime, channel, data) in events {
+        w.write(*utime, channel, data).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+/// `lcmtool log2json LOG EXTRA…` piped into `lcmtool json2log - BACK`: BACK must have LOG's
+/// bytes (else the first event that differs is shown). The JSON.
+fn assert_round_trips(log: &std::path::Path, extra: &[&str]) -> String {
+    let mut args = vec!["log2json", log.to_str().unwrap()];
+    args.extend(extra);
+    let json = lcmtool(&args);
+    let back = log.with_extension(format!("back{}.lcmlog", extra.join("")));
+    json2log(&json, &back);
+    let (want, got) = (std::fs::read(log).unwrap(), std::fs::read(&back).unwrap());
+    if want != got {
+        let a: Vec<_> = lcm::log::LogReader::open(log)
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
+        let b: Vec<_> = lcm::log::LogReader::open(&back)
+            .unwrap()
+            .map(Result::unwrap)
+            .collect();
+        let k = (0..a.len().min(b.len())).find(|&k| a[k] != b[k]);
+        panic!(
+            "log2json {extra:?} | json2log changed {} ({} and {} events, {} and {} bytes); \
+             first differing event {k:?}: {}",
+            log.display(),
+            a.len(),
+            b.len(),
+            want.len(),
+            got.len(),
+            k.map_or("", |k| json.lines().nth(k).unwrap_or(""))
+        );
+    }
+    json
+}
+
+/// A demo-like log: two seconds of signed scene frames and robot states at 100 Hz (an HRP2's
+/// 30 joints moving along smooth curves, so that every double is an awkward one), two signed
+/// task requests and plans, the statuses, a stop and a reset, and the example message of every
+/// channel (lcmtypes/examples).
+#[test]
+fn a_demo_like_log_round_trips_through_json_byte_for_byte() {
+    use lcmtypes::grasp::{
+        Body, ExecutorStatus, JointTrajectory, MocapScene, Plan, PlanStep, PlannerStatus, Pose,
+        ResetRequest, RobotState, StopRequest, TaskRequest,
+    };
+    let key = auth::Key::from_bytes([7; 32]);
+    let signer = |who: &str| auth::Signer::new(&auth::Security::Keyed(key.clone()), who);
+    let (mut sim, mut exec, mut plan_signer, mut op) = (
+        signer("sim_bridge"),
+        signer("executor"),
+        signer("planner"),
+        signer("operator"),
+    );
+    let t0 = 1_765_650_000_000_000i64;
+    let joints: Vec<String> = (0..30).map(|j| format!("joint_{j}")).collect();
+    let q = |t: f64, j: usize| (0.3 * j as f64 + 1.7 * t).sin() * (0.1 + j as f64 / 37.0);
+    let pose = |x: f64, y: f64, z: f64, a: f64| Pose {
+        position: [x, y, z],
+        orientation: [(a / 2.0).cos(), 0.0, 0.0, (a / 2.0).sin()],
+    };
+    let mut events: Vec<(i64, String, Vec<u8>)> = Vec::new();
+    let mut push = |utime: i64, channel: &str, data: Vec<u8>| {
+        events.push((utime, channel.to_string(), data));
+    };
+    for (k, task) in [TaskRequest::TASK_PICK_AND_DROP, TaskRequest::TASK_HAND_OVER]
+        .into_iter()
+        .enumerate()
+    {
+        let mut req = TaskRequest {
+            utime: t0 + k as i64,
+            task_id: k as i64 + 1,
+            task,
+            object: format!("object{}", k + 1),
+            container: "trash_can".into(),
+            hand: "right".into(),
+            place_pose: pose(0.38, 0.15, 0.8, std::f64::consts::PI),
+            ..Default::default()
+        };
+        op.sign(lcmtypes::channels::TASK_REQUEST, &mut req);
+        push(t0 + k as i64, "TASK_REQUEST", req.encode().unwrap());
+    }
+    for i in 0..200i64 {
+        let t = i as f64 / 100.0;
+        let utime = t0 + 10_000 * i + 37;
+        let bodies: Vec<Body> = [
+            "hrp2",
+            "table",
+            "object1",
+            "object2",
+            "obstacle1",
+            "trash_can",
+        ]
+        .iter()
+        .enumerate()
+        .map(|(b, name)| Body {
+            name: name.to_string(),
+            kind: [0, 3, 1, 1, 2, 4][b],
+            pose: pose(
+                0.4 + 0.01 * (b as f64 + t).sin(),
+                -0.2 + 0.1 * b as f64 + 1e-4 * t.cos(),
+                0.75 + 0.001 * ((i * 7919) % 13) as f64 / 3.0,
+                0.1 * t,
+            ),
+            model: format!("{name}_model"),
+        })
+        .collect();
+        let mut scene = MocapScene {
+            utime,
+            seq: i,
+            num_bodies: bodies.len() as i32,
+            bodies,
+            ..Default::default()
+        };
+        sim.sign(lcmtypes::channels::MOCAP_SCENE, &mut scene);
+        push(utime, "MOCAP_SCENE", scene.encode().unwrap());
+        let mut state = RobotState {
+            utime: utime + 211,
+            robot: "hrp2".into(),
+            base_pose: pose(0.0, 0.0, 0.6487, 0.0),
+            num_joints: joints.len() as i32,
+            joint_names: joints.clone(),
+            positions: (0..joints.len()).map(|j| q(t, j)).collect(),
+            velocities: (0..joints.len())
+                .map(|j| (q(t + 1e-3, j) - q(t, j)) / 1e-3)
+                .collect(),
+            num_hands: 2,
+            hand_names: vec!["right".into(), "left".into()],
+            held_objects: vec![if i > 120 { "object1" } else { "" }.into(), "".into()],
+            plan_id: 1,
+            task_id: 1,
+            step_index: (i / 40) as i32,
+            mode: RobotState::MODE_EXECUTING,
+            ..Default::default()
+        };
+        exec.sign(lcmtypes::channels::ROBOT_STATE, &mut state);
+        push(utime + 211, "ROBOT_STATE", state.encode().unwrap());
+        if i % 50 == 0 {
+            let status = ExecutorStatus {
+                utime: utime + 400,
+                state: ExecutorStatus::STATE_EXECUTING,
+                plan_id: 1,
+                task_id: 1,
+                step_index: (i / 40) as i32,
+                num_steps: 5,
+                plans_accepted: 1,
+                control_period_us: 2000.0 + 0.37 * t,
+                jitter_p99_us: 13.0 / 7.0 * (1.0 + t),
+                ..Default::default()
+            };
+            push(utime + 400, "EXECUTOR_STATUS", status.encode().unwrap());
+            let planner = PlannerStatus {
+                utime: utime + 500,
+                state: PlannerStatus::STATE_PLANNING,
+                task_id: 2,
+                progress: i as f32 / 199.0,
+                last_rank_ms: 12.345678901234567 * t,
+                last_plan_ms: 1.0 / 3.0 + t,
+                grasps_tested: i as i32,
+                ..Default::default()
+            };
+            push(utime + 500, "PLANNER_STATUS", planner.encode().unwrap());
+        }
+        if i == 10 || i == 150 {
+            let steps: Vec<PlanStep> = (0..5i8)
+                .map(|s| {
+                    let n = 25;
+                    PlanStep {
+                        step: s,
+                        label: format!("step {s}"),
+                        trajectory: JointTrajectory {
+                            num_joints: 6,
+                            joint_names: joints[..6].to_vec(),
+                            num_points: n,
+                            times: (0..n).map(|p| p as f64 * 0.04).collect(),
+                            positions: (0..n)
+                                .map(|p| (0..6).map(|j| q(p as f64 * 0.04, j)).collect())
+                                .collect(),
+                        },
+                        hand: "right".into(),
+                        object: "object1".into(),
+                    }
+                })
+                .collect();
+            let mut plan = Plan {
+                utime: utime + 9,
+                plan_id: i,
+                task_id: 1,
+                num_steps: steps.len() as i32,
+                steps,
+                ..Default::default()
+            };
+            plan_signer.sign(lcmtypes::channels::PLAN, &mut plan);
+            push(utime + 9, "PLAN", plan.encode().unwrap());
+        }
+    }
+    push(
+        t0 + 3_000_000,
+        "EXECUTOR_STOP",
+        StopRequest {
+            utime: t0 + 3_000_000,
+            reason: "operator: stop ε".into(),
+        }
+        .encode()
+        .unwrap(),
+    );
+    let mut reset = ResetRequest {
+        utime: t0 + 3_100_000,
+        reason: "checked".into(),
+        ..Default::default()
+    };
+    op.sign(lcmtypes::channels::EXECUTOR_RESET, &mut reset);
+    push(t0 + 3_100_000, "EXECUTOR_RESET", reset.encode().unwrap());
+    // The example message of every channel whose type has one.
+    let examples = integration_tests::workspace_root().join("lcmtypes/examples");
+    for (k, c) in lcmtypes::channels::ALL.iter().enumerate() {
+        let short = c
+            .type_name
+            .trim_start_matches("grasp.")
+            .trim_end_matches("_t");
+        let Ok(text) = std::fs::read_to_string(examples.join(format!("{short}.json"))) else {
+            continue;
+        };
+        let t = lcmtypes::REGISTRY.by_name(c.type_name).unwrap();
+        let data = (t.encode_json)(serde_json::from_str(&text).unwrap()).unwrap();
+        push(t0 + 4_000_000 + k as i64, c.name, data);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("demo.lcmlog");
+    write_log(&log, &events);
+    let json = assert_round_trips(&log, &[]);
+    assert_eq!(json.lines().count(), events.len());
+    assert!(!json.contains("data_hex"), "every event decodes");
+    let named = assert_round_trips(&log, &["--names"]);
+    assert!(named.contains("\"state\":\"STATE_EXECUTING\""));
+    assert!(named.contains("\"kind\":\"KIND_CONTAINER\""));
+    assert!(named.contains("\"task\":\"TASK_HAND_OVER\""));
+}
+
+/// Doubles: NaN (the quiet one, the negative one x86 computes, one with a payload), ±∞, −0.0,
+/// subnormals, the extremes and ones a parser rounds wrongly.
+fn awkward_doubles() -> Vec<f64> {
+    vec![
+        f64::NAN,
+        -f64::NAN,
+        f64::from_bits(0x7ff4_0000_dead_beef),
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        -0.0,
+        0.0,
+        5e-324,
+        -5e-324,
+        f64::MIN_POSITIVE / 3.0,
+        f64::from_bits(0x000f_ffff_ffff_ffff),
+        f64::MIN_POSITIVE,
+        f64::MAX,
+        f64::MIN,
+        0.1 + 0.2,
+        1.0 / 3.0,
+        -0.6283185307179586,
+    ]
+}
+
+/// Floats, as [`awkward_doubles`].
+fn awkward_floats() -> Vec<f32> {
+    vec![
+        f32::NAN,
+        -f32::NAN,
+        f32::from_bits(0x7fa0_0001),
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        -0.0,
+        0.0,
+        f32::from_bits(1),
+        -f32::from_bits(1),
+        f32::from_bits(0x007f_ffff),
+        f32::MIN_POSITIVE,
+        f32::MAX,
+        f32::MIN,
+        0.1 + 0.2,
+        1.0 / 3.0,
+        16_777_217.0,
+    ]
+}
+
+/// A message of `schema`'s type as JSON with every member set from `schema` alone: each size
+/// member gives the length of its arrays (`len`, 0 below `depth` 0 for types that contain
+/// themselves), every other integer its type's minimum (`high` false) or maximum, booleans
+/// `high`, and floats, doubles and strings the next of their awkward values (`k` counts).
+fn extreme_json(
+    schema: &lcm::schema::Schema,
+    high: bool,
+    len: usize,
+    depth: usize,
+    k: &mut usize,
+) -> serde_json::Value {
+    use lcm::schema::{Dim, Kind, MemberType, Primitive};
+    use serde_json::{json, Value};
+    if let Kind::Enum { values } = schema.kind {
+        return json!(values[if high { values.len() - 1 } else { 0 }].1);
+    }
+    let len = if depth == 0 { 0 } else { len };
+    let sizes: Vec<&str> = schema
+        .members()
+        .iter()
+        .flat_map(|m| m.dims.iter())
+        .filter_map(|d| match d {
+            Dim::Var(v) => Some(*v),
+            Dim::Const(_) => None,
+        })
+        .collect();
+    let strings = ["", "hrp2", "ε=0.4 😀", "tab\tand \"quote\"\n"];
+    let leaf = |ty: MemberType, k: &mut usize| -> Value {
+        *k += 1;
+        match ty {
+            MemberType::Named(sub) => extreme_json(sub(), high, len, depth.saturating_sub(1), k),
+            MemberType::Primitive(p) => match (p, high) {
+                (Primitive::Int8, false) => json!(i8::MIN),
+                (Primitive::Int8, true) => json!(i8::MAX),
+                (Primitive::Int16, false) => json!(i16::MIN),
+                (Primitive::Int16, true) => json!(i16::MAX),
+                (Primitive::Int32, false) => json!(i32::MIN),
+                (Primitive::Int32, true) => json!(i32::MAX),
+                (Primitive::Int64, false) => json!(i64::MIN),
+                (Primitive::Int64, true) => json!(i64::MAX),
+                (Primitive::Byte, _) => json!(if high { 255 } else { 0 }),
+                (Primitive::Boolean, _) => json!(high),
+                (Primitive::String, _) => json!(strings[*k % strings.len()]),
+                (Primitive::Double, _) => {
+                    let d = awkward_doubles();
+                    lcm::json::to_value(&d[*k % d.len()]).unwrap()
+                }
+                (Primitive::Float, _) => {
+                    let f = awkward_floats();
+                    lcm::json::to_value(&f[*k % f.len()]).unwrap()
+                }
+            },
+        }
+    };
+    fn array(
+        dims: &[Dim],
+        len: usize,
+        k: &mut usize,
+        leaf: &mut dyn FnMut(&mut usize) -> Value,
+    ) -> Value {
+        match dims.split_first() {
+            None => leaf(k),
+            Some((d, rest)) => {
+                let n = match d {
+                    Dim::Const(n) => *n,
+                    Dim::Var(_) => len,
+                };
+                Value::Array((0..n).map(|_| array(rest, len, k, leaf)).collect())
+            }
+        }
+    }
+    let mut o = serde_json::Map::new();
+    for m in schema.members() {
+        let v = if sizes.contains(&m.name) {
+            json!(len)
+        } else {
+            array(m.dims, len, k, &mut |k| leaf(m.ty, k))
+        };
+        o.insert(m.name.to_string(), v);
+    }
+    Value::Object(o)
+}
+
+/// `log2json | json2log` gives back, byte for byte, a log of every non-finite and awkward
+/// double and float, the extreme integers, and three messages of every type of the contract's
+/// registry (its default, and every member at its minimum, then its maximum, built from the
+/// type's schema, so that a new type is covered as soon as it is in the registry).
+#[test]
+fn every_type_and_every_awkward_number_round_trips_exactly() {
+    use lcmtypes::grasp::{PlannerStatus, RobotState};
+    let mut events: Vec<(i64, String, Vec<u8>)> = Vec::new();
+    let doubles = awkward_doubles();
+    for (k, mode) in [i8::MIN, i8::MAX].into_iter().enumerate() {
+        let state = RobotState {
+            utime: [i64::MIN, i64::MAX][k],
+            robot: "hrp2".into(),
+            num_joints: doubles.len() as i32,
+            joint_names: (0..doubles.len()).map(|j| format!("j{j}")).collect(),
+            positions: doubles.clone(),
+            velocities: doubles.iter().rev().map(|d| -d).collect(),
+            plan_id: [i64::MIN, i64::MAX][k],
+            task_id: [i64::MAX, i64::MIN][k],
+            step_index: [i32::MIN, i32::MAX][k],
+            mode,
+            ..Default::default()
+        };
+        events.push((
+            [i64::MIN, i64::MAX][k],
+            "ROBOT_STATE".into(),
+            state.encode().unwrap(),
+        ));
+    }
+    for (k, progress) in awkward_floats().into_iter().enumerate() {
+        let status = PlannerStatus {
+            utime: k as i64,
+            progress,
+            last_rank_ms: doubles[k % doubles.len()],
+            grasps_tested: if k % 2 == 0 { i32::MIN } else { i32::MAX },
+            ..Default::default()
+        };
+        events.push((k as i64, "PLANNER_STATUS".into(), status.encode().unwrap()));
+    }
+    // Every type of the registry: its default, its minimum, its maximum.
+    let mut k = 0;
+    for t in lcmtypes::REGISTRY.types() {
+        let schema = (t.schema)();
+        let mut messages = vec![serde_json::json!({})];
+        for high in [false, true] {
+            messages.push(extreme_json(schema, high, 2, 3, &mut k));
+        }
+        for msg in messages {
+            let data =
+                (t.encode_json)(msg.clone()).unwrap_or_else(|e| panic!("{}: {e}\n{msg}", t.name));
+            if msg != serde_json::json!({}) {
+                // The bytes hold what the JSON says (NaN strings compare as strings).
+                assert_eq!((t.decode_json)(&data).unwrap(), msg, "{}", t.name);
+            }
+            events.push((events.len() as i64, t.name.to_string(), data));
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("awkward.lcmlog");
+    write_log(&log, &events);
+    let json = assert_round_trips(&log, &[]);
+    assert_round_trips(&log, &["--names"]);
+    for form in [
+        "\"NaN\"",
+        "\"Infinity\"",
+        "\"-Infinity\"",
+        "\"NaN:0xfff8000000000000\"",
+        "\"NaN:0xffc00000\"",
+        "-0.0",
+        "5e-324",
+        "1.401298464324817e-45",
+    ] {
+        assert!(json.contains(form), "{form} not in the JSON");
+    }
+    assert!(!json.contains("null"), "a number printed as null");
+    assert!(!json.contains("data_hex"), "every event decodes");
+    // Every type's three messages are in the log.
+    for t in lcmtypes::REGISTRY.types() {
+        let n = json.matches(&format!("\"type\":\"{}\"", t.name)).count();
+        assert!(n >= 3, "{}: {n} events", t.name);
+    }
+}
+
+#[test]
+fn pub_and_json2log_take_constant_names() {
+    use lcmtypes::grasp::{ExecutorStatus, MocapScene, Plan, PlanStep, TaskRequest};
+    let dir = tempfile::tempdir().unwrap();
+    let key_path = dir.path().join("stack.key");
+    auth::Key::generate().unwrap().write_new(&key_path).unwrap();
+
+    // pub: signed, with a name and a NaN.
+    let log = dir.path().join("pub.lcmlog");
+    command_ok(&mut lcmtool_cmd(&[
+        "pub",
+        "--lcm-url",
+        &file_url(&log),
+        "--key-file",
+        key_path.to_str().unwrap(),
+        "TASK_REQUEST",
+        "task_request_t",
+        r#"{"task_id": 3, "task": "TASK_PICK_AND_DROP", "object": "object1",
+            "place_pose": {"position": ["NaN", "-Infinity", -0.0]}}"#,
+    ]));
+    let req = TaskRequest::decode(&events(&log)[0].1).unwrap();
+    assert_eq!(req.task, TaskRequest::TASK_PICK_AND_DROP);
+    assert!(req.place_pose.position[0].is_nan());
+    assert_eq!(req.place_pose.position[1], f64::NEG_INFINITY);
+    assert_eq!(req.place_pose.position[2].to_bits(), (-0.0f64).to_bits());
+    assert_eq!(req.auth.sender, "lcmtool");
+    // Unsigned, a type of another constant family; numbers still work.
+    let log = dir.path().join("pub2.lcmlog");
+    command_ok(&mut lcmtool_cmd(&[
+        "pub",
+        "--lcm-url",
+        &file_url(&log),
+        "--insecure",
+        "EXECUTOR_STATUS",
+        "executor_status_t",
+        r#"{"state": "STATE_DONE", "step_index": 4}"#,
+    ]));
+    command_ok(&mut lcmtool_cmd(&[
+        "pub",
+        "--lcm-url",
+        &file_url(&dir.path().join("pub3.lcmlog")),
+        "--insecure",
+        "TASK_REQUEST",
+        "task_request_t",
+        r#"{"task": 4}"#,
+    ]));
+    let status = ExecutorStatus::decode(&events(&log)[0].1).unwrap();
+    assert_eq!(
+        (status.state, status.step_index),
+        (ExecutorStatus::STATE_DONE, 4)
+    );
+    assert_eq!(
+        TaskRequest::decode(&events(&dir.path().join("pub3.lcmlog"))[0].1)
+            .unwrap()
+            .task,
+        TaskRequest::TASK_GO_HOME
+    );
+
+    // json2log: names at the top, in nested structs and in arrays of them.
+    let input = concat!(
+        r#"{"channel":"EXECUTOR_STATUS","utime":1,"type":"executor_status_t","msg":{"state":"STATE_FAULT"}}"#,
+        "\n",
+        r#"{"channel":"PLAN","utime":2,"type":"plan_t","msg":{"num_steps":2,"steps":[{"step":"STEP_CLOSE_HAND"},{"step":3}]}}"#,
+        "\n",
+        r#"{"channel":"MOCAP_SCENE","utime":3,"type":"mocap_scene_t","msg":{"num_bodies":1,"bodies":[{"kind":"KIND_CONTAINER"}]}}"#,
+        "\n",
+        r#"{"channel":"EXECUTOR_STATUS","utime":4,"type":"executor_status_t","msg":{"state":99}}"#,
+        "\n",
+    );
+    let out = dir.path().join("names.lcmlog");
+    json2log(input, &out);
+    let ev = events(&out);
+    assert_eq!(
+        ExecutorStatus::decode(&ev[0].1).unwrap().state,
+        ExecutorStatus::STATE_FAULT
+    );
+    let plan = Plan::decode(&ev[1].1).unwrap();
+    assert_eq!(
+        plan.steps.iter().map(|s| s.step).collect::<Vec<_>>(),
+        [PlanStep::STEP_CLOSE_HAND, PlanStep::STEP_ATTACH]
+    );
+    assert_eq!(
+        MocapScene::decode(&ev[2].1).unwrap().bodies[0].kind,
+        lcmtypes::grasp::Body::KIND_CONTAINER
+    );
+
+    // --names prints them (a value without a constant stays a number); without, numbers.
+    let named = lcmtool(&["log2json", "--names", out.to_str().unwrap()]);
+    let lines: Vec<serde_json::Value> = named
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines[0]["msg"]["state"], "STATE_FAULT");
+    assert_eq!(lines[1]["msg"]["steps"][0]["step"], "STEP_CLOSE_HAND");
+    assert_eq!(lines[1]["msg"]["steps"][1]["step"], "STEP_ATTACH");
+    assert_eq!(lines[1]["msg"]["steps"][0]["trajectory"]["num_points"], 0);
+    assert_eq!(lines[2]["msg"]["bodies"][0]["kind"], "KIND_CONTAINER");
+    assert_eq!(lines[3]["msg"]["state"], 99);
+    // Only fields that own constants: step_index is no STEP_*, num_steps no STATE_*.
+    assert_eq!(lines[0]["msg"]["step_index"], 0);
+    let plain = lcmtool(&["log2json", out.to_str().unwrap()]);
+    assert!(
+        plain.contains("\"state\":5") && !plain.contains("STATE_"),
+        "{plain}"
+    );
+    // And the named JSON writes the same log.
+    let again = dir.path().join("again.lcmlog");
+    json2log(&named, &again);
+    assert_eq!(std::fs::read(&again).unwrap(), std::fs::read(&out).unwrap());
+}
+
+#[test]
+fn an_unknown_constant_name_is_an_error_listing_the_valid_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("never.lcmlog");
+    let url = file_url(&log);
+    let ran = says(
+        command_fails(&mut lcmtool_cmd(&[
+            "pub",
+            "--lcm-url",
+            &url,
+            "--insecure",
+            "TASK_REQUEST",
+            "task_request_t",
+            r#"{"task": "TASK_PICK_AND_DRP"}"#,
+        ])),
+        "task: unknown constant \"TASK_PICK_AND_DRP\"; the int8_t constants of \
+         grasp.task_request_t are TASK_PICK_AND_DROP, TASK_PICK_AND_PLACE, TASK_HAND_OVER",
+    );
+    assert!(!ran.stderr.contains("panicked"), "{}", ran.stderr);
+    // A name of another type's constants, or in a field of an integer type without
+    // constants, is no constant here.
+    says(
+        command_fails(&mut lcmtool_cmd(&[
+            "pub",
+            "--lcm-url",
+            &url,
+            "--insecure",
+            "EXECUTOR_STATUS",
+            "executor_status_t",
+            r#"{"state": "MODE_IDLE"}"#,
+        ])),
+        "state: unknown constant \"MODE_IDLE\"; the int8_t constants of grasp.executor_status_t are STATE_IDLE",
+    );
+    says(
+        command_fails(&mut lcmtool_cmd(&[
+            "pub",
+            "--lcm-url",
+            &url,
+            "--insecure",
+            "TASK_REQUEST",
+            "task_request_t",
+            r#"{"task_id": "TASK_GO_HOME"}"#,
+        ])),
+        "invalid type: string \"TASK_GO_HOME\", expected i64",
+    );
+    assert!(!log.exists());
+    // In json2log, the line and the path in the message.
+    let input = concat!(
+        r#"{"channel":"PLAN","utime":1,"type":"plan_t","msg":{}}"#,
+        "\n",
+        r#"{"channel":"PLAN","utime":2,"type":"plan_t","msg":{"num_steps":2,"steps":[{},{"step":"STEP_GRASP"}]}}"#,
+        "\n"
+    );
+    says(
+        expect_failure(
+            "json2log",
+            run_json2log(input, &dir.path().join("o.lcmlog")),
+        ),
+        "standard input line 2: steps[1].step: unknown constant \"STEP_GRASP\"; the int8_t \
+         constants of grasp.plan_step_t are STEP_TRAJECTORY, STEP_CLOSE_HAND",
+    );
+    // A float that is not a number, nor one of the non-finite forms.
+    says(
+        expect_failure(
+            "json2log",
+            run_json2log(
+                r#"{"channel":"P","utime":1,"type":"pose_t","msg":{"position":["nan",0,0]}}"#,
+                &dir.path().join("o.lcmlog"),
+            ),
+        ),
+        "line 1: grasp.pose_t: invalid JSON: invalid value: string \"nan\", expected a number, \"NaN\"",
+    );
+}
+
+#[test]
+fn echo_names_constants_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("a.lcmlog");
+    let status = lcmtypes::grasp::ExecutorStatus {
+        state: lcmtypes::grasp::ExecutorStatus::STATE_REJECTED,
+        control_period_us: f64::NAN,
+        ..Default::default()
+    };
+    write_log(
+        &log,
+        &[(1, "EXECUTOR_STATUS".into(), status.encode().unwrap())],
+    );
+    // liblcm's file provider plays the log (and reports its end as a failure of the handler,
+    // so only stdout is looked at).
+    let out = lcmtool_cmd(&[
+        "echo",
+        "--lcm-url",
+        &format!("file://{}?mode=r", log.display()),
+        "--count",
+        "1",
+        "--timeout",
+        "20",
+        "--names",
+    ])
+    .output()
+    .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line: serde_json::Value =
+        serde_json::from_str(text.lines().next().unwrap_or("null")).unwrap();
+    assert_eq!(line["msg"]["state"], "STATE_REJECTED", "{text}");
+    assert_eq!(line["msg"]["control_period_us"], "NaN", "{text}");
+}
+
+/// `json2log` writes the whole log or nothing: on a bad line no file (and no temporary file)
+/// is left, and an existing log is left as it was.
+#[test]
+fn json2log_writes_all_or_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.lcmlog");
+    let good = r#"{"channel":"A","utime":1,"data_hex":"0001"}"#;
+    let bad_lines = [
+        "{not json",
+        r#"{"channel":"A","utime":2,"type":"pose_t","msg":{"position":[1]}}"#,
+        r#"{"channel":"A","utime":2,"type":"task_request_t","msg":{"task":"NOPE"}}"#,
+        r#"{"channel":"","utime":2,"data_hex":"00"}"#,
+    ];
+    let listing = || {
+        let mut names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    for bad in bad_lines {
+        let input = format!("{good}\n{good}\n{bad}\n{good}\n");
+        let ran = says(
+            expect_failure("json2log", run_json2log(&input, &out)),
+            "standard input line 3: ",
+        );
+        assert!(
+            ran.stderr.contains("out.lcmlog not written"),
+            "{}",
+            ran.stderr
+        );
+        assert!(listing().is_empty(), "{bad}: left {:?}", listing());
+    }
+    // An existing log stays as it was; a good run replaces it.
+    json2log(&format!("{good}\n"), &out);
+    let before = std::fs::read(&out).unwrap();
+    let ran = expect_failure(
+        "json2log",
+        run_json2log(&format!("{good}\n{good}\n{}\n", bad_lines[0]), &out),
+    );
+    says(ran, "line 3: invalid JSON");
+    assert_eq!(std::fs::read(&out).unwrap(), before);
+    assert_eq!(listing(), ["out.lcmlog"]);
+    json2log(&format!("{good}\n{good}\n"), &out);
+    assert_eq!(events(&out).len(), 2);
+    assert_eq!(listing(), ["out.lcmlog"]);
+    // A file input names its path and line; a directory that does not exist is an error.
+    let jsonl = dir.path().join("in.jsonl");
+    std::fs::write(&jsonl, format!("{good}\n\n{}\n", bad_lines[1])).unwrap();
+    fails_with(
+        &["json2log", jsonl.to_str().unwrap(), out.to_str().unwrap()],
+        &format!(
+            "{} line 3: grasp.pose_t: invalid JSON: invalid length 1",
+            jsonl.display()
+        ),
+    );
+    assert_eq!(std::fs::read(&out).unwrap().len(), before.len() * 2);
+    fails_with(
+        &[
+            "json2log",
+            jsonl.to_str().unwrap(),
+            "/nonexistent/dir/o.lcmlog",
+        ],
+        "/nonexistent/dir/o.lcmlog",
     );
 }

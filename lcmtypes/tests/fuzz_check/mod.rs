@@ -30,7 +30,7 @@ use std::fmt::Debug;
 use lcm::Message;
 use lcmtypes::grasp::{
     Auth, Body, ExecutorStatus, JointTrajectory, MocapScene, Plan, PlanStep, PlannerStatus, Pose,
-    ResetRequest, RobotState, StopRequest, TaskRequest,
+    ResetRequest, RobotState, StopRequest, TaskRequest, TaskState, TaskStatus,
 };
 
 /// One concrete message type, reached through its typed API.
@@ -68,6 +68,8 @@ pub static TYPES: &[Typed] = &[
     typed::<RobotState>(),
     typed::<StopRequest>(),
     typed::<TaskRequest>(),
+    typed::<TaskState>(),
+    typed::<TaskStatus>(),
 ];
 
 /// Panics unless [`TYPES`] lists exactly the types of `lcmtypes::ALL_TYPES` and
@@ -445,6 +447,29 @@ pub fn samples() -> Vec<(&'static str, Vec<u8>)> {
             place_pose: pose([0.3, 0.3, 1.0], [0.0, 0.0, 0.0, 1.0]),
             hand: "right_hand".into(),
             to_hand: "left_hand".into(),
+            ..Default::default()
+        }),
+        encoded(&TaskStatus::default()),
+        encoded(&TaskStatus {
+            utime: 5,
+            generation: i64::MAX,
+            num_tasks: 2,
+            tasks: vec![
+                TaskState {
+                    requester: "lcmtool".into(),
+                    task_id: 1,
+                    state: TaskState::STATE_PLANNED,
+                    plan_id: 9,
+                    reason: "approach, carry".into(),
+                    ..Default::default()
+                },
+                TaskState {
+                    task_id: i64::MIN,
+                    state: TaskState::STATE_CANCELLED,
+                    queue_position: i32::MAX,
+                    ..Default::default()
+                },
+            ],
             ..Default::default()
         }),
         encoded(&JointTrajectory::default()),

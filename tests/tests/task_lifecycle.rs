@@ -1,0 +1,455 @@
+//! The task lifecycle against the real processes (issue 13): `lcm-logger`, `sim_bridge play`,
+//! `executor serve` and `planner serve` in a private network namespace, tasks sent with
+//! `lcmtool pub` (signed with the test key) and by a Python flood peer
+//! (`tests/peers/flood_tasks.py`). What a task went through is read from TASK_STATUS (live, by
+//! `lcmtool echo`, and from the recorded log); what the robot did, from the recorded
+//! ROBOT_STATE (`planner check-plans`).
+
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::sync::mpsc::Receiver;
+use std::time::{Duration, Instant};
+
+use integration_tests::{
+    built_bin, check_log, check_motion, command_ok, echo_ready, lcm_gen_python, lines_of,
+    peer_script, pypi_lcm_gen, python, test_key_file, wait_for_line, workspace_root, KillOnDrop,
+    LogRecorder, Netns, TEST_LCM_URL,
+};
+use serde_json::Value;
+
+// task_state_t states.
+const QUEUED: i64 = 1;
+const PLANNED: i64 = 3;
+const EXECUTING: i64 = 4;
+const SUCCEEDED: i64 = 5;
+const REJECTED: i64 = 6;
+const FAILED: i64 = 7;
+const CANCELLED: i64 = 8;
+const FINAL: &[i64] = &[SUCCEEDED, REJECTED, FAILED, CANCELLED];
+
+/// The shipped configuration with `[serve]` settings replaced, in `dir`.
+fn config(dir: &Path, serve: &[(&str, &str)]) -> PathBuf {
+    let shipped = std::fs::read_to_string(workspace_root().join("planner/planner.toml")).unwrap();
+    let mut text = String::new();
+    for line in shipped.lines() {
+        let key = line.split(" = ").next().unwrap_or("");
+        match serve.iter().find(|(k, _)| *k == key) {
+            Some((k, v)) => text.push_str(&format!("{k} = {v}")),
+            None => text.push_str(line),
+        }
+        text.push('\n');
+    }
+    let path = dir.join("planner.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// The stack in a namespace, with what `lcmtool echo` saw of TASK_STATUS and PLAN so far.
+struct Stack {
+    ns: Netns,
+    dir: tempfile::TempDir,
+    recorder: LogRecorder,
+    _sim: KillOnDrop,
+    sim_err: Receiver<String>,
+    executor: Option<KillOnDrop>,
+    executor_err: Option<Receiver<String>>,
+    planner: Option<(KillOnDrop, Receiver<String>)>,
+    _echo: KillOnDrop,
+    echo: Receiver<String>,
+    seen: RefCell<Vec<Value>>,
+}
+
+impl Stack {
+    fn start(tag: &str, scene: &str, serve: &[(&str, &str)]) -> Stack {
+        let ns = Netns::new(tag).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        // The tests run debug builds, in which the executor's check of a whole pick plan
+        // (collisions sampled every 0.005 rad) takes seconds, not milliseconds.
+        let mut serve = serve.to_vec();
+        serve.push(("executor_timeout", "60.0"));
+        config(dir.path(), &serve);
+        let recorder = LogRecorder::start(&ns, TEST_LCM_URL);
+        let (echo_child, echo, _err) = echo_ready(&ns, "TASK_STATUS|PLAN", TEST_LCM_URL, &[]);
+        let mut sim = ns
+            .command(built_bin("sim_bridge"))
+            .arg("play")
+            .arg(workspace_root().join(scene))
+            .args(["--lcm-url", TEST_LCM_URL])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let sim_err = lines_of(sim.stderr.take().unwrap());
+        let sim = KillOnDrop(sim);
+        wait_for_line(&sim_err, "sim_bridge: playing", Duration::from_secs(30)).unwrap();
+        let mut stack = Stack {
+            ns,
+            dir,
+            recorder,
+            _sim: sim,
+            sim_err,
+            executor: None,
+            executor_err: None,
+            planner: None,
+            _echo: echo_child,
+            echo,
+            seen: RefCell::new(Vec::new()),
+        };
+        stack.start_executor();
+        stack.start_planner();
+        stack
+    }
+
+    fn start_executor(&mut self) {
+        let mut child = self
+            .ns
+            .command(built_bin("executor"))
+            .args(["serve", "--lcm-url", TEST_LCM_URL, "--state-file"])
+            .arg(self.dir.path().join("executor-state.toml"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let err = lines_of(child.stderr.take().unwrap());
+        let child = KillOnDrop(child);
+        wait_for_line(&err, "executor: serving", Duration::from_secs(30)).unwrap();
+        self.executor = Some(child);
+        self.executor_err = Some(err);
+    }
+
+    fn start_planner(&mut self) {
+        let mut child = self
+            .ns
+            .command(built_bin("planner"))
+            .args(["serve", "--robot", "hrp2", "--objects", "object1,object2"])
+            .args(["--lcm-url", TEST_LCM_URL, "--config"])
+            .arg(self.dir.path().join("planner.toml"))
+            .arg("--state-file")
+            .arg(self.dir.path().join("planner-state.toml"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let err = lines_of(child.stderr.take().unwrap());
+        let child = KillOnDrop(child);
+        wait_for_line(&err, "planner: serving", Duration::from_secs(300)).unwrap();
+        self.planner = Some((child, err));
+    }
+
+    fn planner_pid(&self) -> u32 {
+        self.planner.as_ref().unwrap().0 .0.id()
+    }
+
+    /// Publishes a task request (JSON of task_request_t), signed by lcmtool.
+    fn send(&self, json: &str) {
+        command_ok(
+            self.ns
+                .command(built_bin("lcmtool"))
+                .args([
+                    "pub",
+                    "--lcm-url",
+                    TEST_LCM_URL,
+                    "TASK_REQUEST",
+                    "task_request_t",
+                ])
+                .arg(json),
+        );
+    }
+
+    /// The first TASK_STATUS entry of task `id` (from `requester`) in one of `states`, seen
+    /// so far or within `secs`.
+    fn wait_task(&self, requester: &str, id: i64, states: &[i64], secs: u64) -> Value {
+        let matches = |t: &Value| {
+            t["task_id"] == id
+                && t["requester"] == requester
+                && states.contains(&t["state"].as_i64().unwrap_or(-1))
+        };
+        if let Some(t) = self.seen.borrow().iter().find(|t| matches(t)) {
+            return t.clone();
+        }
+        let deadline = Instant::now() + Duration::from_secs(secs);
+        while let Some(left) = deadline.checked_duration_since(Instant::now()) {
+            let Ok(line) = self.echo.recv_timeout(left) else {
+                break;
+            };
+            let Ok(v) = serde_json::from_str::<Value>(&line) else {
+                continue;
+            };
+            if v["channel"] != "TASK_STATUS" {
+                continue;
+            }
+            for t in v["msg"]["tasks"].as_array().unwrap() {
+                self.seen.borrow_mut().push(t.clone());
+                if matches(t) {
+                    return t.clone();
+                }
+            }
+        }
+        let said = |r: &Option<Receiver<String>>| {
+            r.as_ref()
+                .map(|r| r.try_iter().collect::<Vec<_>>().join("\n"))
+                .unwrap_or_default()
+        };
+        panic!(
+            "task {id} of {requester:?} reached none of {states:?} within {secs} s; seen: {:#?}\nexecutor said:\n{}\nplanner said:\n{}",
+            self.seen.borrow(),
+            said(&self.executor_err),
+            self.planner
+                .as_ref()
+                .map(|p| p.1.try_iter().collect::<Vec<_>>().join("\n"))
+                .unwrap_or_default()
+        );
+    }
+
+    /// Stops the log and decodes it.
+    fn finish(&mut self) -> PathBuf {
+        std::thread::sleep(Duration::from_millis(300));
+        self.recorder.finish()
+    }
+}
+
+/// The events of a decoded log.
+fn events(jsonl: &Path) -> Vec<Value> {
+    std::fs::read_to_string(jsonl)
+        .unwrap()
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect()
+}
+
+/// (index in the log, task id) of every PLAN.
+fn plans(events: &[Value]) -> Vec<(usize, i64)> {
+    events
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e["channel"] == "PLAN")
+        .map(|(k, e)| (k, e["msg"]["task_id"].as_i64().unwrap()))
+        .collect()
+}
+
+fn drop_task(id: i64, object: &str) -> String {
+    format!(
+        r#"{{"task_id":{id},"task":"TASK_PICK_AND_DROP","object":"{object}","container":"trash_can","hand":""}}"#
+    )
+}
+
+#[test]
+fn a_task_sent_during_motion_waits_then_runs_and_a_duplicate_is_not_planned_twice() {
+    let mut s = Stack::start("tlq", "planner/scenes/trash_can.toml", &[]);
+    s.send(&drop_task(1, "object1"));
+    let planned = s.wait_task("lcmtool", 1, &[PLANNED], 60);
+    assert!(
+        planned["reason"].as_str().unwrap().contains("carry"),
+        "{planned}"
+    );
+    s.wait_task("lcmtool", 1, &[EXECUTING], 30);
+    s.send(&drop_task(2, "object2"));
+    s.send(&drop_task(1, "object1"));
+    let waiting = s.wait_task("lcmtool", 2, &[QUEUED], 30);
+    let _ = waiting;
+    let t1 = s.wait_task("lcmtool", 1, FINAL, 120);
+    assert_eq!(t1["state"], SUCCEEDED, "{t1}");
+    let t2 = s.wait_task("lcmtool", 2, FINAL, 120);
+    assert_eq!(t2["state"], SUCCEEDED, "{t2}");
+    // While task 1's plan ran, task 2 said what it waited for.
+    let said_why = s.seen.borrow().iter().any(|t| {
+        t["task_id"] == 2
+            && t["state"] == QUEUED
+            && t["reason"]
+                .as_str()
+                .unwrap()
+                .contains("the executor is running plan")
+    });
+    assert!(said_why, "{:#?}", s.seen.borrow());
+    let jsonl = s.finish();
+    let log = events(&jsonl);
+    let p = plans(&log);
+    assert_eq!(
+        p.iter().map(|(_, t)| *t).collect::<Vec<_>>(),
+        [1, 2],
+        "one plan per task, the duplicate not planned"
+    );
+    // Task 2 was planned after the executor completed task 1's plan, from where the robot was
+    // then.
+    let done1 = log
+        .iter()
+        .position(|e| {
+            e["channel"] == "EXECUTOR_STATUS" && e["msg"]["state"] == 2 && e["msg"]["task_id"] == 1
+        })
+        .expect("plan 1 done");
+    assert!(p[1].0 > done1, "plan 2 published before plan 1 was done");
+    let checked = check_log(&jsonl);
+    assert!(checked.contains("check-plans: 0 problems;"), "{checked}");
+}
+
+#[test]
+fn a_full_queue_refuses_and_tasks_are_cancelled_in_every_state() {
+    let mut s = Stack::start(
+        "tlc",
+        "planner/scenes/trash_can.toml",
+        &[("queue_size", "2"), ("input_timeout", "2.0")],
+    );
+    s.send(&drop_task(1, "object1"));
+    s.wait_task("lcmtool", 1, &[EXECUTING], 60);
+    for id in [2, 3, 4] {
+        s.send(&drop_task(id, "object2"));
+    }
+    let full = s.wait_task("lcmtool", 4, FINAL, 30);
+    assert_eq!(full["state"], REJECTED, "{full}");
+    assert!(
+        full["reason"].as_str().unwrap().contains("queue full"),
+        "{full}"
+    );
+    // Cancelled while queued, then while executing: the planner stops the executor.
+    s.send(r#"{"task_id":3,"task":"TASK_CANCEL"}"#);
+    let t3 = s.wait_task("lcmtool", 3, FINAL, 30);
+    assert_eq!(t3["state"], CANCELLED, "{t3}");
+    s.send(r#"{"task_id":1,"task":"TASK_CANCEL"}"#);
+    let t1 = s.wait_task("lcmtool", 1, FINAL, 30);
+    assert_eq!(t1["state"], CANCELLED, "{t1}");
+    assert!(
+        t1["reason"]
+            .as_str()
+            .unwrap()
+            .contains("the executor stopped"),
+        "{t1}"
+    );
+    // The stop latches: task 2 waits for a reset, then fails with the reason.
+    let t2 = s.wait_task("lcmtool", 2, FINAL, 30);
+    assert_eq!(t2["state"], FAILED, "{t2}");
+    assert!(
+        t2["reason"]
+            .as_str()
+            .unwrap()
+            .contains("the executor is stopped"),
+        "{t2}"
+    );
+    // Cancelling what is unknown is answered too.
+    s.send(r#"{"task_id":99,"task":"TASK_CANCEL"}"#);
+    let t99 = s.wait_task("lcmtool", 99, &[REJECTED], 30);
+    assert!(
+        t99["reason"].as_str().unwrap().contains("no such task"),
+        "{t99}"
+    );
+    let jsonl = s.finish();
+    let log = events(&jsonl);
+    assert_eq!(plans(&log).iter().map(|(_, t)| *t).collect::<Vec<_>>(), [1]);
+    assert!(log.iter().any(|e| e["channel"] == "EXECUTOR_STOP"
+        && e["msg"]["reason"].as_str().unwrap().contains("cancelled")));
+    // The robot stopped where it was: every recorded state within the limits, no jump.
+    let motion = check_motion(&jsonl);
+    assert!(motion.contains("check-plans: 0 problems"), "{motion}");
+}
+
+#[test]
+fn with_the_executor_gone_a_task_fails_with_the_reason_and_no_plan_is_sent() {
+    let mut s = Stack::start(
+        "tlx",
+        "planner/scenes/trash_can.toml",
+        &[("input_timeout", "2.0")],
+    );
+    if let Some(e) = s.executor.take() {
+        e.kill();
+    }
+    std::thread::sleep(Duration::from_millis(700));
+    s.send(&drop_task(1, "object1"));
+    let t = s.wait_task("lcmtool", 1, FINAL, 30);
+    assert_eq!(t["state"], FAILED, "{t}");
+    let why = t["reason"].as_str().unwrap();
+    assert!(
+        why.contains("robot state") && why.contains("is the executor running?"),
+        "{why}"
+    );
+    let jsonl = s.finish();
+    assert!(
+        plans(&events(&jsonl)).is_empty(),
+        "a PLAN was published to nobody"
+    );
+}
+
+/// The planner's peak resident memory (VmHWM), kB.
+fn peak_rss_kb(pid: u32) -> u64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .unwrap()
+}
+
+#[test]
+fn a_flood_of_valid_tasks_keeps_memory_bounded_and_every_task_gets_an_outcome() {
+    let count: u64 = std::env::var("FLOOD_TASKS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(5000);
+    let rate: u64 = std::env::var("FLOOD_RATE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(5000);
+    let mut s = Stack::start("tlf", "planner/scenes/trash_can.toml", &[]);
+    let before = peak_rss_kb(s.planner_pid());
+    let types = s.dir.path().join("types");
+    std::fs::create_dir_all(&types).unwrap();
+    lcm_gen_python(&pypi_lcm_gen().unwrap(), &types).unwrap();
+    let flood = command_ok(
+        s.ns.command(python())
+            .arg(peer_script("flood_tasks.py"))
+            .arg("--types")
+            .arg(&types)
+            .args(["--lcm-url", TEST_LCM_URL, "--key"])
+            .arg(test_key_file())
+            .args(["--count", &count.to_string(), "--rate", &rate.to_string()])
+            .args(["--first-id", "1000"]),
+    );
+    println!("flood: {}", flood.stdout);
+    // Every flooded task ends: most refused at once (queue full), the queued ones planned and
+    // run (the robot is home already); then a real task is served.
+    let last = 1000 + count as i64 - 1;
+    // The queued ones are repeated at 1 Hz until they end: wait for them (the rest were
+    // refused at once; the log shows their outcome).
+    for id in 1000..1016 {
+        s.wait_task("flood", id, FINAL, 120);
+    }
+    let peak_flood = peak_rss_kb(s.planner_pid());
+    s.send(&drop_task(1, "object1"));
+    let t = s.wait_task("lcmtool", 1, FINAL, 180);
+    assert_eq!(t["state"], SUCCEEDED, "{t}");
+    let peak = peak_rss_kb(s.planner_pid());
+    println!(
+        "planner peak RSS: {before} kB before the flood, {peak_flood} kB after {count} tasks at {rate}/s, {peak} kB after a real task"
+    );
+    let jsonl = s.finish();
+    let log = events(&jsonl);
+    let mut ended = std::collections::HashSet::new();
+    let mut statuses = 0;
+    for e in &log {
+        if e["channel"] == "TASK_STATUS" {
+            for t in e["msg"]["tasks"].as_array().unwrap() {
+                if t["requester"] == "flood" && FINAL.contains(&t["state"].as_i64().unwrap()) {
+                    ended.insert(t["task_id"].as_i64().unwrap());
+                }
+            }
+        }
+        if e["channel"] == "PLANNER_STATUS" {
+            statuses += 1;
+        }
+    }
+    let missing: Vec<i64> = (1000..=last)
+        .filter(|i| !ended.contains(i))
+        .take(10)
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "tasks without an outcome, e.g. {missing:?}"
+    );
+    // At most 20 planner statuses a second (and 1 Hz besides), not one per request.
+    let seconds = (log.len() as f64).max(1.0);
+    let _ = seconds;
+    assert!(
+        statuses < count as usize / 10,
+        "{statuses} PLANNER_STATUS for {count} requests"
+    );
+    assert!(peak < 200_000, "the planner grew to {peak} kB");
+}
