@@ -224,10 +224,12 @@ pub struct ServeSettings {
     /// A task waiting for a fresh scene, a fresh robot state or a ready executor fails after
     /// this many seconds, with the reason.
     pub input_timeout: f64,
-    /// A published plan that the executor neither starts nor refuses within this many seconds
-    /// fails the task; so does an executor whose state stops arriving for this long while it
-    /// runs the task's plan.
+    /// A task whose plan is with the executor fails when no robot state has arrived for this
+    /// many seconds (the executor went silent).
     pub executor_timeout: f64,
+    /// A published plan that the executor, though alive, neither starts nor refuses within
+    /// this many seconds fails the task (it never got the plan).
+    pub plan_ack_timeout: f64,
     /// After a plan ends, the next task is planned this many seconds later, from a scene in
     /// which what the robot released has come to rest (the sim bridge lets it fall).
     pub settle_time: f64,
@@ -247,6 +249,7 @@ impl Default for ServeSettings {
             state_max_age: 0.5,
             input_timeout: 5.0,
             executor_timeout: 5.0,
+            plan_ack_timeout: 30.0,
             settle_time: 1.0,
             max_status_rate: 20.0,
             workspace_radius: 50.0,
@@ -261,6 +264,7 @@ impl ServeSettings {
             ("state_max_age", self.state_max_age),
             ("input_timeout", self.input_timeout),
             ("executor_timeout", self.executor_timeout),
+            ("plan_ack_timeout", self.plan_ack_timeout),
             ("max_status_rate", self.max_status_rate),
             ("workspace_radius", self.workspace_radius),
         ];

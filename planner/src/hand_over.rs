@@ -13,8 +13,8 @@ use crate::motion::{
 };
 use crate::params::PlannerParams;
 use crate::pick::{
-    deliver, drop_poses, pick_up, plan_in_merged_order, plan_in_rank_order, retreat, Candidate, Grip, Planned,
-    DROP_HEADINGS,
+    deliver, drop_poses, pick_up, plan_in_merged_order, plan_in_rank_order, retreat, Candidate,
+    Grip, Planned, DROP_HEADINGS,
 };
 use crate::task_plan::{Destination, TaskPlan};
 use crate::validation::{GraspProblem, ValidGrasp};
@@ -44,6 +44,24 @@ pub struct HandOverTask<'a> {
     /// The robot's current configuration.
     pub start: &'a [f64],
 }
+
+impl HandOverTask<'_> {
+    /// Where the object's centre is held at the hand-over: the hand-over point, lowered by
+    /// [`DROP_HAND_OVER_LOWER`] for a drop.
+    pub fn meeting_point(&self) -> nalgebra::Point3<f64> {
+        match self.destination {
+            Destination::Drop { .. } => self.hand_over_point - Vector3::z() * DROP_HAND_OVER_LOWER,
+            Destination::Place { .. } => self.hand_over_point,
+        }
+    }
+}
+
+/// How much lower than the hand-over point the object is handed over for a drop (m). An object
+/// picked from a table is mostly held from above, and the giving palm above it at the
+/// hand-over point is at the HRP2's shoulder height, where the taking arm (on its own chain,
+/// the chest held by the giving one) reaches none of its grasps that can drop the object; a
+/// hand's width lower it does (docs/tasks.md).
+pub const DROP_HAND_OVER_LOWER: f64 = 0.12;
 
 /// Candidate object poses at the hand-over, robot frame: the object's centre at `point`, its
 /// orientation the one it was picked in, tilted by a quarter or half turn (or not) and turned
@@ -330,8 +348,14 @@ fn drop_ok(
     let mut ok = vec![false; taker.set.len()];
     for pose in poses.iter().step_by(DROP_HEADINGS / DROP_FILTER_HEADINGS) {
         let above = scene.with_target_pose(*pose);
-        let at_drop =
-            GraspProblem::new(robot, taker.hand, taker.chain, taker.set, &above, task.start)?;
+        let at_drop = GraspProblem::new(
+            robot,
+            taker.hand,
+            taker.chain,
+            taker.set,
+            &above,
+            task.start,
+        )?;
         for (i, done) in ok.iter_mut().enumerate() {
             if !*done && at_drop.validate(i, &params.validation)?.is_ok() {
                 *done = true;
@@ -372,7 +396,7 @@ impl HandOverAttempt<'_, '_> {
         let mut steps = Steps::new(robot, &params.motion);
         let lifted = pick_up(&mut steps, &giver_grip, self.valid, task.start, params)?;
         let carry_world = giver_grip.holding_world();
-        let mut poses = hand_over_poses(scene, &task.hand_over_point);
+        let mut poses = hand_over_poses(scene, &task.meeting_point());
         poses.sort_by(|a, b| {
             facing(b, giver_grip.grasp, &self.towards).total_cmp(&facing(
                 a,
@@ -380,8 +404,11 @@ impl HandOverAttempt<'_, '_> {
                 &self.towards,
             ))
         });
+        // Why the last hand-over pose out of the giving arm's reach was, and why the last
+        // exchange tried failed: the latter says more.
+        let mut unreached = None;
         let mut last_error = None;
-        let mut tries = 0;
+        let (mut reached, mut tries) = (0, 0);
         for object_pose in &poses {
             let mut tries_here = 0;
             let palm = object_pose * giver_grip.grasp.hand_pose;
@@ -395,10 +422,11 @@ impl HandOverAttempt<'_, '_> {
             ) {
                 Ok(q) => q,
                 Err(e) => {
-                    last_error = Some(e);
+                    unreached = Some(e);
                     continue;
                 }
             };
+            reached += 1;
             let meeting = scene.with_target_pose(*object_pose);
             let taker_hand = robot.hand(task.taker.hand)?;
             let mut taker = GraspProblem::new(
@@ -438,12 +466,21 @@ impl HandOverAttempt<'_, '_> {
                 break;
             }
         }
-        Err(last_error.unwrap_or_else(|| {
-            Error::Unreachable(format!(
-                "no grasp of hand {} reaches {} at the hand-over point and puts it down",
-                task.taker.hand, task.object
-            ))
-        }))
+        Err(match (last_error, reached, unreached) {
+            (Some(e), _, _) => e,
+            (None, 0, Some(e)) => e,
+            _ => Error::Unreachable(format!(
+                "no grasp of hand {} that {} takes {} at the {reached} of {} hand-over poses \
+                 the giving arm reaches",
+                task.taker.hand,
+                match task.destination {
+                    Destination::Drop { .. } => "can drop it",
+                    Destination::Place { .. } => "can put it down",
+                },
+                task.object,
+                poses.len()
+            )),
+        })
     }
 
     /// From the object lifted (`q_lift`): carry it to the hand-over (`q_meet`), the taking

@@ -488,10 +488,7 @@ impl<R> Lifecycle<R> {
         if self.records.contains_key(&key) {
             return;
         }
-        self.insert(key.clone(), now);
-        if let Some(r) = self.records.get_mut(&key) {
-            r.received_utime = received;
-        }
+        self.insert(key.clone(), received);
         self.finish(&key, TaskState::Failed, reason, now);
     }
 

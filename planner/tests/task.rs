@@ -168,7 +168,7 @@ fn on_the_left_scene_object2_fails_with_either_named_hand_and_object1_is_dropped
         panic!("{e}")
     };
     assert!(
-        why.starts_with("118 grasps tested for object2 with hand right: 82 hit an obstacle"),
+        why.starts_with("118 grasps tested for object2 with hand right: 83 hit an obstacle"),
         "{why}"
     );
     // The left hand takes it but reaches above the can with none of its grasps.
@@ -178,6 +178,7 @@ fn on_the_left_scene_object2_fails_with_either_named_hand_and_object1_is_dropped
     };
     assert!(why.contains("with hand left:"), "{why}");
     assert!(why.contains("above the container"), "{why}");
+    assert!(!why.contains("hand-over"), "{why}");
     // Object 1 stays droppable, by the right hand, with or without naming it.
     for hand in [Some("right"), None] {
         let p = plan(&robot, &scene, &drop_task("object1", hand)).unwrap();
@@ -186,10 +187,29 @@ fn on_the_left_scene_object2_fails_with_either_named_hand_and_object1_is_dropped
     }
 }
 
+/// The left scene as it was first laid out: object 2 at the table's left edge, unturned, the
+/// box and the cylinder close around it. The left hand picks it with two grasps only, neither
+/// of which any grasp of the right hand that can drop it takes over.
+fn left_edge_scene() -> Scene {
+    let mut scene = scene_file("trash_can_left.toml");
+    for b in &mut scene.bodies {
+        match b.name.as_str() {
+            "object2" => {
+                b.position = [0.34, 0.29, 0.7];
+                b.orientation = [1.0, 0.0, 0.0, 0.0];
+            }
+            "box" => b.position = [0.32, 0.18, 0.7],
+            "cylinder" => b.position = [0.46, 0.34, 0.7],
+            _ => {}
+        }
+    }
+    scene
+}
+
 #[test]
-fn on_the_left_scene_with_no_hand_named_the_failure_counts_each_hand_and_the_hand_over() {
+fn with_no_hand_named_the_failure_counts_each_hand_and_the_hand_over() {
     let robot = robots::load_robot("hrp2").unwrap();
-    let scene = scene_file("trash_can_left.toml");
+    let scene = left_edge_scene();
     let e = plan(&robot, &scene, &drop_task("object2", None)).unwrap_err();
     let Error::NoValidGrasp(why) = &e else {
         panic!("{e}")
@@ -210,21 +230,51 @@ fn on_the_left_scene_with_no_hand_named_the_failure_counts_each_hand_and_the_han
         "{hand_over}"
     );
     assert!(pick.contains("of hand left (rank "), "{pick}");
+    // A hand-over that fails says why at the hand-over, not only that some pose was out of the
+    // giving arm's reach.
+    assert!(
+        hand_over.contains(
+            "grasp 95 of hand left (rank 1): unreachable: no grasp of hand right that can drop \
+             it takes object2 at the "
+        ),
+        "{hand_over}"
+    );
 }
 
 #[test]
-#[ignore = "the hand-over planner finds no hand-over into a container here yet (docs/tasks.md)"]
 fn on_the_left_scene_with_no_hand_named_object2_is_dropped_after_a_hand_over() {
     let robot = robots::load_robot("hrp2").unwrap();
     let scene = scene_file("trash_can_left.toml");
+    let t = std::time::Instant::now();
     let p = plan(&robot, &scene, &drop_task("object2", None)).unwrap();
+    eprintln!("planned in {:.2} s", t.elapsed().as_secs_f64());
     assert_eq!(p.grasp.as_ref().unwrap().hand, "left");
     assert_eq!(attaching_hands(&p.steps), ["left", "right"]);
-    assert!(p
-        .steps
-        .iter()
-        .any(|s| s.label.starts_with("hand over from left to right")));
-    assert_replays_clean(&robot, &scene, &p, "object2");
+    assert!(
+        p.steps
+            .iter()
+            .any(|s| s.label == "hand over from left to right: carry to the hand-over"),
+        "{:?}",
+        p.steps.iter().map(|s| &s.label).collect::<Vec<_>>()
+    );
+    // Replayed with the robots crate's collision queries: no problem, and object 2 is let go
+    // above the can, so that it falls into it.
+    let start = robot.named_pose("home").unwrap();
+    let r = replay_plan(&robot, &scene, &p.steps, &start, 0.01).unwrap();
+    assert!(r.problems.is_empty(), "{:?}", r.problems);
+    let at = object_position(&r, "object2").unwrap();
+    let can = scene.body("trash_can").unwrap().position;
+    assert!(
+        (at.x - can[0]).abs() < 0.1 && (at.y - can[1]).abs() < 0.1,
+        "object2 ends at {at}, the can is at {can:?}"
+    );
+    // The same seed, the same plan.
+    assert_eq!(
+        plan(&robot, &scene, &drop_task("object2", None))
+            .unwrap()
+            .steps,
+        p.steps
+    );
 }
 
 #[test]

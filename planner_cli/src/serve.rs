@@ -613,11 +613,8 @@ impl Planner {
                     "the executor is stopped (an EXECUTOR_RESET clears it)".into(),
                 ))
             }
-            RobotState::MODE_FAULT => {
-                return Err(wait(
-                    "the executor is in FAULT (an EXECUTOR_RESET clears it)".into(),
-                ))
-            }
+            // After a fault the robot holds where it is and the next plan may run (a stop
+            // latches; a fault does not).
             _ => {}
         }
         if let Some(end) = self.tasks.handed_ended() {
@@ -700,17 +697,25 @@ impl Planner {
             return;
         };
         let limit = self.settings.executor_timeout;
+        let last = self
+            .robot_state
+            .as_ref()
+            .map_or(since, |s| s.utime.max(since));
         let why = match state {
-            TaskState::Planned if age(since, now) > limit => format!(
-                "the executor neither started nor refused plan {plan_id} within {limit} s (is it running?)"
-            ),
-            TaskState::Executing => {
-                let last = self.robot_state.as_ref().map_or(since, |s| s.utime.max(since));
-                if age(last, now) <= limit {
-                    return;
-                }
-                format!("the executor went silent for {limit} s while running plan {plan_id}")
+            TaskState::Planned | TaskState::Executing if age(last, now) > limit => {
+                let doing = if state == TaskState::Planned {
+                    "before it started"
+                } else {
+                    "while running"
+                };
+                format!(
+                    "the executor went silent for {limit} s (no ROBOT_STATE) {doing} plan {plan_id} (is it running?)"
+                )
             }
+            TaskState::Planned if age(since, now) > self.settings.plan_ack_timeout => format!(
+                "the executor neither started nor refused plan {plan_id} within {} s",
+                self.settings.plan_ack_timeout
+            ),
             _ => return,
         };
         tracing::warn!("{why}");

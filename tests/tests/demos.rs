@@ -133,7 +133,7 @@ fn completed_plans(log: &[Value]) -> Vec<&Value> {
     plans
 }
 
-fn run_trash_can(scenario: &str) {
+fn run_trash_can(scenario: &str) -> Vec<Value> {
     // Judge the log again here, independently of the script's judge: the last frame has both
     // objects inside the can's footprint and below its rim.
     let log = run_demo("trash-can", scenario);
@@ -148,6 +148,7 @@ fn run_trash_can(scenario: &str) {
         assert!(p[2] >= can[2] && p[2] < can[2] + 0.4, "{object} at {p:?}");
     }
     assert_eq!(completed_plans(&log).len(), 2);
+    log
 }
 
 fn run_regrasp(scenario: &str) {
@@ -207,4 +208,34 @@ fn trash_can_demo_succeeds_in_both_scenarios() {
 fn regrasp_demo_succeeds_in_both_scenarios() {
     run_regrasp("planner/scenes/regrasp.toml");
     run_regrasp("planner/scenes/regrasp_2.toml");
+}
+
+#[test]
+fn with_object_2_on_the_left_the_planner_hands_it_over_to_drop_it() {
+    // planner/scenes/trash_can_left.toml: object 2 among obstacles on the robot's left, the can
+    // on its right; the requests name no hand. Both objects end in the can (run_trash_can),
+    // object 2 by a hand-over the planner chose: picked by the left hand, taken over and
+    // released by the right, the plan's labels saying so.
+    let scenario = "planner/scenes/trash_can_left.toml";
+    let log = run_trash_can(scenario);
+    let plans = completed_plans(&log);
+    let second = &plans[1]["msg"];
+    assert_eq!(second["task_id"], 2);
+    let steps = second["steps"].as_array().unwrap();
+    assert!(
+        steps.iter().any(|s| s["label"]
+            .as_str()
+            .unwrap()
+            .starts_with("hand over from left to right")),
+        "{second}"
+    );
+    let holds: Vec<(i64, &str)> = steps
+        .iter()
+        .filter(|s| s["step"] == 3 || s["step"] == 4)
+        .map(|s| (s["step"].as_i64().unwrap(), s["hand"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        holds,
+        [(3, "left"), (3, "right"), (4, "left"), (4, "right")]
+    );
 }

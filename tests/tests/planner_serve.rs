@@ -33,25 +33,31 @@ fn test_config() -> std::path::PathBuf {
     static CONFIG: std::sync::OnceLock<tempfile::TempPath> = std::sync::OnceLock::new();
     CONFIG
         .get_or_init(|| {
-            let shipped =
-                std::fs::read_to_string(workspace_root().join("planner/planner.toml")).unwrap();
-            let mut text = String::new();
-            for line in shipped.lines() {
-                let line = match line.split(" = ").next() {
-                    Some("scene_max_age") => "scene_max_age = 3600.0",
-                    Some("state_max_age") => "state_max_age = 3600.0",
-                    Some("executor_timeout") => "executor_timeout = 0.3",
-                    Some("input_timeout") => "input_timeout = 2.0",
-                    _ => line,
-                };
-                text.push_str(line);
-                text.push('\n');
-            }
-            let file = tempfile::NamedTempFile::new().unwrap();
-            std::fs::write(file.path(), text).unwrap();
-            file.into_temp_path()
+            config_with(&[
+                ("scene_max_age", "3600.0"),
+                ("state_max_age", "3600.0"),
+                ("executor_timeout", "0.3"),
+                ("input_timeout", "2.0"),
+            ])
         })
         .to_path_buf()
+}
+
+/// The shipped configuration with these `[serve]` settings replaced, in a temporary file.
+fn config_with(serve: &[(&str, &str)]) -> tempfile::TempPath {
+    let shipped = std::fs::read_to_string(workspace_root().join("planner/planner.toml")).unwrap();
+    let mut text = String::new();
+    for line in shipped.lines() {
+        let key = line.split(" = ").next().unwrap_or("");
+        match serve.iter().find(|(k, _)| *k == key) {
+            Some((k, v)) => text.push_str(&format!("{k} = {v}")),
+            None => text.push_str(line),
+        }
+        text.push('\n');
+    }
+    let file = tempfile::NamedTempFile::new().unwrap();
+    std::fs::write(file.path(), text).unwrap();
+    file.into_temp_path()
 }
 
 /// `msg` stamped now and signed: what a live sender publishes.
@@ -168,12 +174,20 @@ fn start_planner(ns: &Netns) -> (KillOnDrop, Lines) {
 }
 
 fn start_planner_with(ns: &Netns, extra: &[&std::ffi::OsStr]) -> (KillOnDrop, Lines) {
+    start_planner_configured(ns, &test_config(), extra)
+}
+
+fn start_planner_configured(
+    ns: &Netns,
+    config: &std::path::Path,
+    extra: &[&std::ffi::OsStr],
+) -> (KillOnDrop, Lines) {
     let mut child = ns
         .command(built_bin("planner"))
         .args(["serve", "--robot", "hrp2", "--objects", "object2"])
         .args(["--lcm-url", TEST_LCM_URL])
         .arg("--config")
-        .arg(test_config())
+        .arg(config)
         .args(extra)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -404,7 +418,7 @@ fn the_planner_process_plans_fails_clearly_and_survives_bad_input() {
     let (_planner, _err) = start_planner(&ns);
     let lost = failed(&out, 5);
     assert!(
-        lost.contains("planner restarted") || lost.contains("neither started nor refused"),
+        lost.contains("planner restarted") || lost.contains("the executor went silent"),
         "{lost}"
     );
     publish(
@@ -508,6 +522,88 @@ fn a_missing_grasp_set_is_computed_at_start_up_with_progress_and_kept() {
     let (_planner, _err) = start_planner_with(&ns, &args);
     assert_eq!(std::fs::read_dir(cache.path()).unwrap().count(), 1);
     assert_eq!(std::fs::read_dir(grasps.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn stale_future_and_implausible_scenes_are_not_planned_in() {
+    let ns = Netns::new("plst").unwrap();
+    let (_echo, out) = echo_verified(&ns);
+    // Scenes fresh for 2 s, a wait ends after 1 s (so that the refusal seen at its end is the
+    // one of the scene sent, not its age); the robot state stays fresh.
+    let config = config_with(&[
+        ("scene_max_age", "2.0"),
+        ("state_max_age", "3600.0"),
+        ("input_timeout", "1.0"),
+        ("executor_timeout", "0.3"),
+    ]);
+    let (_planner, _err) = start_planner_configured(&ns, &config, &[]);
+    let good = scene(pose(0.40, -0.15, 0.7), 0.65);
+    let stamped = |utime: i64| {
+        let mut m = good.clone();
+        m.utime = utime;
+        signed("MOCAP_SCENE", &m)
+    };
+    let now = lcm::utime_now();
+    let mut far = good.clone();
+    let obstacle = far
+        .bodies
+        .iter_mut()
+        .find(|b| b.kind == Body::KIND_OBSTACLE)
+        .unwrap();
+    obstacle.pose.position[0] = 1e300;
+    let obstacle_name = obstacle.name.clone();
+    let mut baseless = good.clone();
+    baseless.bodies.retain(|b| b.kind != Body::KIND_ROBOT_BASE);
+    baseless.num_bodies = baseless.bodies.len() as i32;
+    // Each frame signed when it is sent (a signature older than the authentication window is
+    // refused as stale).
+    type Frame<'a> = Box<dyn Fn() -> Vec<u8> + 'a>;
+    let cases: [(i64, Frame, Vec<&str>); 4] = [
+        (
+            21,
+            Box::new(|| stamped(1_000_000)),
+            vec!["the newest scene is", "s old (limit 2 s)"],
+        ),
+        (
+            22,
+            Box::new(|| stamped(now + 3_600_000_000)),
+            vec!["in the future"],
+        ),
+        (
+            23,
+            Box::new(|| fresh_scene(&far)),
+            vec!["implausible", &obstacle_name, "1e300"],
+        ),
+        (
+            24,
+            Box::new(|| fresh_scene(&baseless)),
+            vec!["implausible", "robot base"],
+        ),
+    ];
+    for (id, frame, needles) in cases {
+        publish(
+            &ns,
+            &[
+                ("MOCAP_SCENE", frame()),
+                ("ROBOT_STATE", fresh_state(&home_state())),
+                ("TASK_REQUEST", signed("TASK_REQUEST", &task(id, "object2"))),
+            ],
+        );
+        let why = failed(&out, id);
+        for n in needles {
+            assert!(why.contains(n), "task {id}: {n:?} not in {why:?}");
+        }
+    }
+    // A fresh, plausible scene again: planned.
+    publish(
+        &ns,
+        &[
+            ("MOCAP_SCENE", fresh_scene(&good)),
+            ("ROBOT_STATE", fresh_state(&home_state())),
+            ("TASK_REQUEST", signed("TASK_REQUEST", &task(25, "object2"))),
+        ],
+    );
+    next(&out, 30, |ch, m| ch == "PLAN" && m["task_id"] == 25);
 }
 
 /// The count of `reason` in a PLANNER_STATUS (as JSON).

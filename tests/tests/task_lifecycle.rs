@@ -58,6 +58,8 @@ struct Stack {
     _echo: KillOnDrop,
     echo: Receiver<String>,
     seen: RefCell<Vec<Value>>,
+    /// The newest PLANNER_STATUS seen.
+    planner_status: RefCell<Value>,
 }
 
 impl Stack {
@@ -67,10 +69,11 @@ impl Stack {
         // The tests run debug builds, in which the executor's check of a whole pick plan
         // (collisions sampled every 0.005 rad) takes seconds, not milliseconds.
         let mut serve = serve.to_vec();
-        serve.push(("executor_timeout", "60.0"));
+        serve.push(("plan_ack_timeout", "120.0"));
         config(dir.path(), &serve);
         let recorder = LogRecorder::start(&ns, TEST_LCM_URL);
-        let (echo_child, echo, _err) = echo_ready(&ns, "TASK_STATUS|PLAN", TEST_LCM_URL, &[]);
+        let (echo_child, echo, _err) =
+            echo_ready(&ns, "TASK_STATUS|PLAN|PLANNER_STATUS", TEST_LCM_URL, &[]);
         let mut sim = ns
             .command(built_bin("sim_bridge"))
             .arg("play")
@@ -95,6 +98,7 @@ impl Stack {
             _echo: echo_child,
             echo,
             seen: RefCell::new(Vec::new()),
+            planner_status: RefCell::new(Value::Null),
         };
         stack.start_executor();
         stack.start_planner();
@@ -157,34 +161,46 @@ impl Stack {
         );
     }
 
-    /// The first TASK_STATUS entry of task `id` (from `requester`) in one of `states`, seen
-    /// so far or within `secs`.
-    fn wait_task(&self, requester: &str, id: i64, states: &[i64], secs: u64) -> Value {
-        let matches = |t: &Value| {
-            t["task_id"] == id
-                && t["requester"] == requester
-                && states.contains(&t["state"].as_i64().unwrap_or(-1))
-        };
-        if let Some(t) = self.seen.borrow().iter().find(|t| matches(t)) {
-            return t.clone();
-        }
-        let deadline = Instant::now() + Duration::from_secs(secs);
-        while let Some(left) = deadline.checked_duration_since(Instant::now()) {
+    /// Reads what the echo printed (TASK_STATUS entries into `seen`, the newest
+    /// PLANNER_STATUS) until `done` holds or `within` passes; whether `done` held.
+    fn read_until(&self, within: Duration, done: impl Fn(&Self) -> bool) -> bool {
+        let deadline = Instant::now() + within;
+        while !done(self) {
+            let Some(left) = deadline.checked_duration_since(Instant::now()) else {
+                return false;
+            };
             let Ok(line) = self.echo.recv_timeout(left) else {
-                break;
+                return done(self);
             };
             let Ok(v) = serde_json::from_str::<Value>(&line) else {
                 continue;
             };
-            if v["channel"] != "TASK_STATUS" {
-                continue;
+            if v["channel"] == "PLANNER_STATUS" {
+                *self.planner_status.borrow_mut() = v["msg"].clone();
+            } else if v["channel"] == "TASK_STATUS" {
+                let tasks = v["msg"]["tasks"].as_array().unwrap();
+                self.seen.borrow_mut().extend(tasks.iter().cloned());
             }
-            for t in v["msg"]["tasks"].as_array().unwrap() {
-                self.seen.borrow_mut().push(t.clone());
-                if matches(t) {
-                    return t.clone();
-                }
-            }
+        }
+        true
+    }
+
+    /// The first TASK_STATUS entry of task `id` (from `requester`) in one of `states`, seen
+    /// so far or within `secs`.
+    fn wait_task(&self, requester: &str, id: i64, states: &[i64], secs: u64) -> Value {
+        let find = |s: &Self| {
+            s.seen
+                .borrow()
+                .iter()
+                .find(|t| {
+                    t["task_id"] == id
+                        && t["requester"] == requester
+                        && states.contains(&t["state"].as_i64().unwrap_or(-1))
+                })
+                .cloned()
+        };
+        if self.read_until(Duration::from_secs(secs), |s| find(s).is_some()) {
+            return find(self).unwrap();
         }
         let said = |r: &Option<Receiver<String>>| {
             r.as_ref()
@@ -192,14 +208,28 @@ impl Stack {
                 .unwrap_or_default()
         };
         panic!(
-            "task {id} of {requester:?} reached none of {states:?} within {secs} s; seen: {:#?}\nexecutor said:\n{}\nplanner said:\n{}",
+            "task {id} of {requester:?} reached none of {states:?} within {secs} s; seen: {:#?}\nsim_bridge said:\n{}\nexecutor said:\n{}\nplanner said:\n{}",
             self.seen.borrow(),
+            self.sim_err.try_iter().collect::<Vec<_>>().join("\n"),
             said(&self.executor_err),
             self.planner
                 .as_ref()
                 .map(|p| p.1.try_iter().collect::<Vec<_>>().join("\n"))
                 .unwrap_or_default()
         );
+    }
+
+    /// The first PLANNER_STATUS (from now on) that satisfies `pred`, within `secs`.
+    fn wait_planner(&self, secs: u64, pred: impl Fn(&Value) -> bool) -> Value {
+        let ok = self.read_until(Duration::from_secs(secs), |s| {
+            pred(&s.planner_status.borrow())
+        });
+        assert!(
+            ok,
+            "no such PLANNER_STATUS within {secs} s: {}",
+            self.planner_status.borrow()
+        );
+        self.planner_status.borrow().clone()
     }
 
     /// Stops the log and decodes it.
@@ -368,6 +398,24 @@ fn with_the_executor_gone_a_task_fails_with_the_reason_and_no_plan_is_sent() {
     );
 }
 
+/// The tasks a PLANNER_STATUS (JSON) says the planner received.
+fn received_of(status: &Value) -> i64 {
+    status["tasks_received"].as_i64().unwrap_or(-1)
+}
+
+/// The tasks a PLANNER_STATUS (JSON) says ended, by any outcome.
+fn ended_of(status: &Value) -> i64 {
+    [
+        "tasks_succeeded",
+        "tasks_rejected",
+        "tasks_failed",
+        "tasks_cancelled",
+    ]
+    .iter()
+    .map(|k| status[*k].as_i64().unwrap_or(0))
+    .sum()
+}
+
 /// The planner's peak resident memory (VmHWM), kB.
 fn peak_rss_kb(pid: u32) -> u64 {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
@@ -407,25 +455,39 @@ fn a_flood_of_valid_tasks_keeps_memory_bounded_and_every_task_gets_an_outcome() 
     // Every flooded task ends: most refused at once (queue full), the queued ones planned and
     // run (the robot is home already); then a real task is served.
     let last = 1000 + count as i64 - 1;
-    // The queued ones are repeated at 1 Hz until they end: wait for them (the rest were
-    // refused at once; the log shows their outcome).
+    // The queued ones are repeated at 1 Hz until they end: wait for the first (the rest were
+    // refused at once, or queued as the queue drained; the log shows their outcome).
     for id in 1000..1016 {
         s.wait_task("flood", id, FINAL, 120);
     }
+    // The queue refilled from the flood as it drained: wait until it is empty.
+    s.wait_planner(300, |m| {
+        m["queue_length"] == 0 && received_of(m) >= count as i64 && received_of(m) == ended_of(m)
+    });
     let peak_flood = peak_rss_kb(s.planner_pid());
+    let served = Instant::now();
     s.send(&drop_task(1, "object1"));
+    let planned = s.wait_task("lcmtool", 1, &[PLANNED], 60);
+    let to_plan_ms = (planned["changed_utime"].as_i64().unwrap()
+        - planned["received_utime"].as_i64().unwrap()) as f64
+        * 1e-3;
     let t = s.wait_task("lcmtool", 1, FINAL, 180);
     assert_eq!(t["state"], SUCCEEDED, "{t}");
     let peak = peak_rss_kb(s.planner_pid());
-    println!(
-        "planner peak RSS: {before} kB before the flood, {peak_flood} kB after {count} tasks at {rate}/s, {peak} kB after a real task"
-    );
+    let real_task_s = served.elapsed().as_secs_f64();
     let jsonl = s.finish();
     let log = events(&jsonl);
     let mut ended = std::collections::HashSet::new();
     let mut statuses = 0;
+    let mut task_statuses = 0;
+    let mut logged_requests = 0;
+    let mut last_status = Value::Null;
     for e in &log {
+        if e["channel"] == "TASK_REQUEST" {
+            logged_requests += 1;
+        }
         if e["channel"] == "TASK_STATUS" {
+            task_statuses += 1;
             for t in e["msg"]["tasks"].as_array().unwrap() {
                 if t["requester"] == "flood" && FINAL.contains(&t["state"].as_i64().unwrap()) {
                     ended.insert(t["task_id"].as_i64().unwrap());
@@ -434,19 +496,54 @@ fn a_flood_of_valid_tasks_keeps_memory_bounded_and_every_task_gets_an_outcome() 
         }
         if e["channel"] == "PLANNER_STATUS" {
             statuses += 1;
+            last_status = e["msg"].clone();
         }
     }
-    let missing: Vec<i64> = (1000..=last)
-        .filter(|i| !ended.contains(i))
-        .take(10)
-        .collect();
-    assert!(
-        missing.is_empty(),
-        "tasks without an outcome, e.g. {missing:?}"
+    let missing: Vec<i64> = (1000..=last).filter(|i| !ended.contains(i)).collect();
+    let flood_seconds: f64 = flood
+        .stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("result: "))
+        .and_then(|j| serde_json::from_str::<Value>(j).ok())
+        .and_then(|v| v["seconds"].as_f64())
+        .unwrap_or(f64::NAN);
+    // One line for scripts/flood-benchmark.
+    println!(
+        "flood-figures: {}",
+        serde_json::json!({
+            "tasks": count,
+            "rate": rate,
+            "flood_seconds": flood_seconds,
+            "rss_kb_before": before,
+            "rss_kb_peak_flood": peak_flood,
+            "rss_kb_peak_end": peak,
+            "with_outcome": count as usize - missing.len(),
+            "planner_statuses": statuses,
+            "task_statuses": task_statuses,
+            "real_task_seconds": real_task_s,
+            "real_task_to_plan_ms": to_plan_ms,
+            "planner_received": received_of(&last_status),
+            "planner_ended": ended_of(&last_status),
+            "logged_requests": logged_requests,
+        })
     );
+    // Every task the planner received ended (its own counters, in its last status) ...
+    assert_eq!(
+        received_of(&last_status),
+        ended_of(&last_status),
+        "received tasks without an outcome: {last_status}"
+    );
+    // ... and, as long as the logger kept up with the flood (it records every request too),
+    // every outcome is in the log.
+    if logged_requests == count as usize + 1 {
+        assert!(
+            missing.is_empty(),
+            "{} tasks without an outcome, e.g. {:?}",
+            missing.len(),
+            &missing[..missing.len().min(10)]
+        );
+    }
     // At most 20 planner statuses a second (and 1 Hz besides), not one per request.
-    let seconds = (log.len() as f64).max(1.0);
-    let _ = seconds;
     assert!(
         statuses < count as usize / 10,
         "{statuses} PLANNER_STATUS for {count} requests"
