@@ -110,8 +110,9 @@ pub fn scene_of(m: &lcmtypes::grasp::MocapScene) -> crate::Result<Scene> {
 }
 
 /// A task request as the planner's task; an unknown kind or a bad place pose is an error
-/// naming it. An empty hand or receiving hand means the planner's default
-/// ([`Task::hand`], [`Task::to_hand`]).
+/// naming it. An empty hand lets the planner choose (every hand's grasps ranked together, a
+/// hand-over when one hand cannot do the whole task); an empty receiving hand of a hand-over
+/// means the other hand ([`Task::to_hand`]).
 pub fn task_of(m: &TaskRequest) -> crate::Result<Task> {
     let name = |s: &str| (!s.is_empty()).then(|| s.to_string());
     let place = || -> crate::Result<Destination> {

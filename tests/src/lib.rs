@@ -664,3 +664,42 @@ impl Drop for LogRecorder {
         }
     }
 }
+
+/// Writes to `path` the shipped planner configuration (`planner/planner.toml`) with these
+/// `[serve]` settings (key, TOML value) replaced: how a test gives `planner serve` its own
+/// timings.
+pub fn write_planner_config(path: &Path, serve: &[(&str, &str)]) {
+    let shipped = std::fs::read_to_string(workspace_root().join("planner/planner.toml"))
+        .expect("the shipped planner.toml");
+    let mut text = String::new();
+    for line in shipped.lines() {
+        let key = line.split(" = ").next().unwrap_or("");
+        match serve.iter().find(|(k, _)| *k == key) {
+            Some((k, v)) => text.push_str(&format!("{k} = {v}")),
+            None => text.push_str(line),
+        }
+        text.push('\n');
+    }
+    std::fs::write(path, text).expect("the test's planner configuration written");
+}
+
+/// Starts `cmd` (stdout discarded, stderr read line by line) and waits up to `timeout` for
+/// the stderr line containing `ready`: the process, killed on drop, and its stderr lines.
+/// Panics when it does not get ready.
+pub fn spawn_ready(
+    cmd: &mut Command,
+    ready: &str,
+    timeout: std::time::Duration,
+) -> (KillOnDrop, std::sync::mpsc::Receiver<String>) {
+    let mut child = cmd
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{cmd:?} does not start: {e}"));
+    let err = lines_of(child.stderr.take().expect("a piped stderr"));
+    let child = KillOnDrop(child);
+    if let Err(e) = wait_for_line(&err, ready, timeout) {
+        panic!("{cmd:?} never said {ready:?}: {e:?}");
+    }
+    (child, err)
+}

@@ -45,18 +45,8 @@ fn test_config() -> std::path::PathBuf {
 
 /// The shipped configuration with these `[serve]` settings replaced, in a temporary file.
 fn config_with(serve: &[(&str, &str)]) -> tempfile::TempPath {
-    let shipped = std::fs::read_to_string(workspace_root().join("planner/planner.toml")).unwrap();
-    let mut text = String::new();
-    for line in shipped.lines() {
-        let key = line.split(" = ").next().unwrap_or("");
-        match serve.iter().find(|(k, _)| *k == key) {
-            Some((k, v)) => text.push_str(&format!("{k} = {v}")),
-            None => text.push_str(line),
-        }
-        text.push('\n');
-    }
     let file = tempfile::NamedTempFile::new().unwrap();
-    std::fs::write(file.path(), text).unwrap();
+    integration_tests::write_planner_config(file.path(), serve);
     file.into_temp_path()
 }
 

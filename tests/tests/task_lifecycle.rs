@@ -7,14 +7,13 @@
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::process::Stdio;
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
 use integration_tests::{
-    built_bin, check_log, check_motion, command_ok, echo_ready, lcm_gen_python, lines_of,
-    peer_script, pypi_lcm_gen, python, test_key_file, wait_for_line, workspace_root, KillOnDrop,
-    LogRecorder, Netns, TEST_LCM_URL,
+    built_bin, check_log, check_motion, command_ok, echo_ready, lcm_gen_python, peer_script,
+    pypi_lcm_gen, python, spawn_ready, test_key_file, workspace_root, write_planner_config,
+    KillOnDrop, LogRecorder, Netns, TEST_LCM_URL,
 };
 use serde_json::Value;
 
@@ -30,18 +29,8 @@ const FINAL: &[i64] = &[SUCCEEDED, REJECTED, FAILED, CANCELLED];
 
 /// The shipped configuration with `[serve]` settings replaced, in `dir`.
 fn config(dir: &Path, serve: &[(&str, &str)]) -> PathBuf {
-    let shipped = std::fs::read_to_string(workspace_root().join("planner/planner.toml")).unwrap();
-    let mut text = String::new();
-    for line in shipped.lines() {
-        let key = line.split(" = ").next().unwrap_or("");
-        match serve.iter().find(|(k, _)| *k == key) {
-            Some((k, v)) => text.push_str(&format!("{k} = {v}")),
-            None => text.push_str(line),
-        }
-        text.push('\n');
-    }
     let path = dir.join("planner.toml");
-    std::fs::write(&path, text).unwrap();
+    write_planner_config(&path, serve);
     path
 }
 
@@ -74,18 +63,14 @@ impl Stack {
         let recorder = LogRecorder::start(&ns, TEST_LCM_URL);
         let (echo_child, echo, _err) =
             echo_ready(&ns, "TASK_STATUS|PLAN|PLANNER_STATUS", TEST_LCM_URL, &[]);
-        let mut sim = ns
-            .command(built_bin("sim_bridge"))
-            .arg("play")
-            .arg(workspace_root().join(scene))
-            .args(["--lcm-url", TEST_LCM_URL])
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let sim_err = lines_of(sim.stderr.take().unwrap());
-        let sim = KillOnDrop(sim);
-        wait_for_line(&sim_err, "sim_bridge: playing", Duration::from_secs(30)).unwrap();
+        let (sim, sim_err) = spawn_ready(
+            ns.command(built_bin("sim_bridge"))
+                .arg("play")
+                .arg(workspace_root().join(scene))
+                .args(["--lcm-url", TEST_LCM_URL]),
+            "sim_bridge: playing",
+            Duration::from_secs(30),
+        );
         let mut stack = Stack {
             ns,
             dir,
@@ -106,39 +91,30 @@ impl Stack {
     }
 
     fn start_executor(&mut self) {
-        let mut child = self
-            .ns
-            .command(built_bin("executor"))
-            .args(["serve", "--lcm-url", TEST_LCM_URL, "--state-file"])
-            .arg(self.dir.path().join("executor-state.toml"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let err = lines_of(child.stderr.take().unwrap());
-        let child = KillOnDrop(child);
-        wait_for_line(&err, "executor: serving", Duration::from_secs(30)).unwrap();
+        let (child, err) = spawn_ready(
+            self.ns
+                .command(built_bin("executor"))
+                .args(["serve", "--lcm-url", TEST_LCM_URL, "--state-file"])
+                .arg(self.dir.path().join("executor-state.toml")),
+            "executor: serving",
+            Duration::from_secs(30),
+        );
         self.executor = Some(child);
         self.executor_err = Some(err);
     }
 
     fn start_planner(&mut self) {
-        let mut child = self
-            .ns
-            .command(built_bin("planner"))
-            .args(["serve", "--robot", "hrp2", "--objects", "object1,object2"])
-            .args(["--lcm-url", TEST_LCM_URL, "--config"])
-            .arg(self.dir.path().join("planner.toml"))
-            .arg("--state-file")
-            .arg(self.dir.path().join("planner-state.toml"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let err = lines_of(child.stderr.take().unwrap());
-        let child = KillOnDrop(child);
-        wait_for_line(&err, "planner: serving", Duration::from_secs(300)).unwrap();
-        self.planner = Some((child, err));
+        self.planner = Some(spawn_ready(
+            self.ns
+                .command(built_bin("planner"))
+                .args(["serve", "--robot", "hrp2", "--objects", "object1,object2"])
+                .args(["--lcm-url", TEST_LCM_URL, "--config"])
+                .arg(self.dir.path().join("planner.toml"))
+                .arg("--state-file")
+                .arg(self.dir.path().join("planner-state.toml")),
+            "planner: serving",
+            Duration::from_secs(300),
+        ));
     }
 
     fn planner_pid(&self) -> u32 {
