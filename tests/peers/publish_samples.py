@@ -11,7 +11,8 @@ seconds (or --count rounds), then exits. Field values are fixed (only utime and 
 change), so that a test can check what a receiver decoded: `--describe` prints every
 channel's type and message (utime and seq 0) as JSON and exits.
 
-The messages with an `auth` field (MOCAP_SCENE, ROBOT_STATE, TASK_REQUEST, PLAN) go out
+The messages with an `auth` field (MOCAP_SCENE, ROBOT_STATE, TASK_REQUEST, PLAN,
+EXECUTOR_STATUS, TASK_STATUS) go out
 unsigned (empty sender, counter 0, utime 0, a zero tag: what --describe prints), unless
 --key-file names the stack's key (`lcmtool keygen`): then each is signed afresh with it
 (tests/peers/lcm_auth.py, as sender --sender), and only `auth` changes from round to round.
@@ -23,6 +24,7 @@ Channels and types (docs/lcm-spy.md):
     PLAN             grasp.plan_t          (nests plan_step_t, joint_trajectory_t)
     PLANNER_STATUS   grasp.planner_status_t
     EXECUTOR_STATUS  grasp.executor_status_t
+    TASK_STATUS      grasp.task_status_t       (nests task_state_t)
 and, with --unknown, SPY_UNKNOWN_TYPE: 8 bytes of a fingerprint no type has, then junk, which a
 receiver must not decode.
 
@@ -47,8 +49,12 @@ import lcm_auth  # noqa: E402  (beside this file)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-# The channels whose messages carry `auth` (signed with --key-file, else unsigned).
-SIGNED_CHANNELS = ("MOCAP_SCENE", "ROBOT_STATE", "TASK_REQUEST", "PLAN")
+
+
+def is_signed(msg):
+    """Whether the message carries `auth` (signed with --key-file, else unsigned)."""
+    return hasattr(msg, "auth")
+
 
 UNKNOWN_CHANNEL = "SPY_UNKNOWN_TYPE"
 UNKNOWN_PAYLOAD = struct.pack(">Q", 0x0123456789ABCDEF) + b"not a grasp message"
@@ -197,6 +203,20 @@ def samples(grasp, utime, seq):
     es.jitter_p99_us = 85.5
     es.reason = ""
 
+    ts = grasp.task_status_t()
+    ts.utime = utime
+    ts.generation = 1765649990000000
+    entry = grasp.task_state_t()
+    entry.requester = "lcmtool"
+    entry.task_id = 42
+    entry.state = grasp.task_state_t.STATE_EXECUTING
+    entry.plan_id = 7
+    entry.received_utime = 1765650000000000
+    entry.changed_utime = 1765650000060000
+    entry.reason = ""
+    ts.tasks = [entry]
+    ts.num_tasks = 1
+
     out = [
         ("MOCAP_SCENE", scene),
         ("ROBOT_STATE", state),
@@ -204,10 +224,11 @@ def samples(grasp, utime, seq):
         ("PLAN", plan),
         ("PLANNER_STATUS", ps),
         ("EXECUTOR_STATUS", es),
+        ("TASK_STATUS", ts),
     ]
     # lcm-gen -p leaves the tag b"", which encodes 32 bytes short: make it an unsigned auth.
     for channel, msg in out:
-        if channel in SIGNED_CHANNELS:
+        if is_signed(msg):
             lcm_auth.unsigned(msg)
     return out
 
@@ -271,7 +292,7 @@ def main():
             break
         utime = int(time.time() * 1e6)
         for channel, msg in samples(grasp, utime, seq):
-            if key is not None and channel in SIGNED_CHANNELS:
+            if key is not None and is_signed(msg):
                 lc.publish(channel, lcm_auth.sign(msg, channel, key, args.sender))
             else:
                 lc.publish(channel, msg.encode())
