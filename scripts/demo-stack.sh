@@ -22,7 +22,9 @@ rm -f "$out/executor-state.toml"
 export EXECUTOR_LATE_MARGIN=${EXECUTOR_LATE_MARGIN:-100}
 "${RUN[@]}" "$BIN/executor" serve --lcm-url "$URL" --robot hrp2 --state-file "$out/executor-state.toml" >"$out/executor.out" 2>"$out/executor.err" &
 pids+=($!)
-"${RUN[@]}" "$BIN/planner" serve --lcm-url "$URL" --robot hrp2 >"$out/planner.out" 2>"$out/planner.err" &
+# The planner's state file (plan ids, tasks in flight) is this run's own too.
+rm -f "$out/planner-state.toml"
+"${RUN[@]}" "$BIN/planner" serve --lcm-url "$URL" --robot hrp2 --state-file "$out/planner-state.toml" >"$out/planner.out" 2>"$out/planner.err" &
 pids+=($!)
 
 # wait_for PYTHON_CONDITION TIMEOUT_S: until a line of echo.jsonl (as `m`, with `ch`) matches.
