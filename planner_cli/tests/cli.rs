@@ -16,23 +16,13 @@ fn the_plan_command_prints_a_plan_message() {
     let plan: lcmtypes::grasp::Plan = serde_json::from_str(&run_ok(planner, &args)).unwrap();
     assert_eq!(plan.num_steps as usize, plan.steps.len());
     assert_eq!(plan.steps[4].step, lcmtypes::grasp::PlanStep::STEP_ATTACH);
-    // Without --hand, the robot's first hand (HRP2's left), as planner serve takes for a
-    // request without one.
+    // Without --hand the planner chooses, as planner serve does for a request without one:
+    // here the right hand, the very plan `--hand right` gives.
     let without_hand: Vec<_> = args
         .iter()
         .filter(|a| *a != "--hand" && *a != "right")
         .collect();
-    let left: Vec<_> = args
-        .iter()
-        .map(|a| {
-            if a == "right" {
-                "left".into()
-            } else {
-                a.clone()
-            }
-        })
-        .collect();
-    assert_eq!(run_ok(planner, &without_hand), run_ok(planner, &left));
+    assert_eq!(run_ok(planner, &without_hand), run_ok(planner, &args));
     // An unknown object is a clear error, not a panic.
     let rank = [
         "rank", "--robot", "hrp2", "--hand", "right", "--object", "object9", "--scene",
