@@ -289,7 +289,7 @@ impl<R> Lifecycle<R> {
                     "cancelled while queued".into(),
                     now,
                 );
-                self.report_queue_positions(now);
+                self.report_queue_positions();
                 Cancellation::Cancelled
             }
             TaskState::Planning => {
@@ -324,7 +324,7 @@ impl<R> Lifecycle<R> {
     pub fn fail_next(&mut self, reason: String, now: i64) {
         if let Some(key) = self.queue.pop_front() {
             self.finish(&key, TaskState::Failed, reason, now);
-            self.report_queue_positions(now);
+            self.report_queue_positions();
         }
     }
 
@@ -334,7 +334,7 @@ impl<R> Lifecycle<R> {
         let request = self.records.get_mut(&key)?.request.take()?;
         self.set(&key, TaskState::Planning, String::new(), now);
         self.planning = Some(key.clone());
-        self.report_queue_positions(now);
+        self.report_queue_positions();
         Some((key, request))
     }
 
@@ -562,7 +562,7 @@ impl<R> Lifecycle<R> {
     }
 
     /// Queued tasks moved up: their positions are reported again (at most `queue_size`).
-    fn report_queue_positions(&mut self, _now: i64) {
+    fn report_queue_positions(&mut self) {
         let keys: Vec<TaskKey> = self.queue.iter().cloned().collect();
         for key in keys {
             self.report(&key);

@@ -92,7 +92,7 @@ struct Planner {
     /// Why the newest scene was refused, when it was.
     scene_refusal: Option<String>,
     /// The plausibility of the scene stamped `.0` with the hands holding `.1`: checked once.
-    plausible: std::cell::RefCell<Option<PlausibilityVerdict>>,
+    plausible: Option<PlausibilityVerdict>,
     malformed_scenes: u64,
     robot_state: Option<RobotState>,
     /// The queue's head and since when it waits for inputs that can time out.
@@ -185,7 +185,7 @@ pub fn serve(opts: &ServeOptions) -> crate::Result<()> {
         settings,
         scene: None,
         scene_refusal: None,
-        plausible: Default::default(),
+        plausible: None,
         malformed_scenes: 0,
         robot_state: None,
         head_waiting: None,
@@ -357,7 +357,7 @@ impl Worker {
     }
 }
 
-/// How far `utime` is from `now`, seconds, and whether it is in the future.
+/// How long before `now` `utime` is, seconds (negative when it is in the future).
 fn age(utime: i64, now: i64) -> f64 {
     (now - utime) as f64 * 1e-6
 }
@@ -548,7 +548,6 @@ impl Planner {
                 self.head_waiting = None;
                 let (key, task) = self.tasks.start_planning(now)?;
                 self.status.task_id = key.task_id;
-                self.status.queue_length = self.tasks.queue_len() as i32;
                 self.status.progress = 0.0;
                 self.set_state(PlannerStatus::STATE_PLANNING, "");
                 Some(Job {
@@ -579,7 +578,6 @@ impl Planner {
                     );
                     tracing::warn!("{why}");
                     self.tasks.fail_next(why, now);
-                    self.status.queue_length = self.tasks.queue_len() as i32;
                     self.status_dirty = true;
                 }
                 None
@@ -589,7 +587,7 @@ impl Planner {
 
     /// The scene to plan the next task in, when the robot state and the scene are fresh and
     /// the executor is ready.
-    fn ready(&self, now: i64) -> Result<Scene, Wait> {
+    fn ready(&mut self, now: i64) -> Result<Scene, Wait> {
         let wait = |reason: String| Wait {
             reason,
             times_out: true,
@@ -634,16 +632,15 @@ impl Planner {
             return Err(wait(why));
         }
         let held = &state.held_objects;
-        let verdict = match self.plausible.borrow().as_ref() {
-            Some((at, h, v)) if at == stamp && h == held => Some(v.clone()),
-            _ => None,
+        let verdict = match &self.plausible {
+            Some((at, h, v)) if at == stamp && h == held => v.clone(),
+            _ => {
+                let v = scene::plausibility::check_holding(scene, &self.plausibility, held)
+                    .map_err(|e| e.to_string());
+                self.plausible = Some((*stamp, held.clone(), v.clone()));
+                v
+            }
         };
-        let verdict = verdict.unwrap_or_else(|| {
-            let v = scene::plausibility::check_holding(scene, &self.plausibility, held)
-                .map_err(|e| e.to_string());
-            *self.plausible.borrow_mut() = Some((*stamp, held.clone(), v.clone()));
-            v
-        });
         verdict.map_err(|why| wait(format!("the newest scene is implausible: {why}")))?;
         Ok(scene.clone())
     }
@@ -651,7 +648,6 @@ impl Planner {
     fn on_planned(&mut self, d: Planned) {
         let now = lcm::utime_now();
         self.status.last_plan_ms = 1e3 * d.seconds;
-        self.status.queue_length = self.tasks.queue_len() as i32;
         match d.result {
             Ok(plan) => {
                 let plan_id = self.next_plan_id;
