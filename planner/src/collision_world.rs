@@ -21,7 +21,17 @@ pub struct HeldObject {
     /// Links besides the holding hand's that may touch it: the other hand's, while it takes
     /// the object over or lets it go in a hand-over.
     pub touch_links: Vec<usize>,
+    /// How far the held object keeps from every obstacle but `may_touch` (m). The path is
+    /// checked at samples; between two, a carried object sweeps further than a link near the
+    /// base, and the executor's re-check of the same path at other samples would find it
+    /// grazing what it passed. [`HELD_CLEARANCE`] normally.
+    pub clearance: f64,
 }
+
+/// The clearance a held object keeps from the obstacles it does not rest on (m): 1 cm, twice
+/// the executor's graze tolerance ([`robots::GRAZE_TOLERANCE`]). The trash-can hand-over
+/// carried an object 5.6 mm into the can's wall between two samples without it.
+pub const HELD_CLEARANCE: f64 = 0.005;
 
 /// The robot among obstacles, with an optional free target object and an optional held one.
 #[derive(Clone)]
@@ -100,10 +110,9 @@ impl<'a> CollisionWorld<'a> {
                 return Some(format!("unknown hand {}", h.hand));
             };
             let pose = poses[hand.palm_link] * hand.palm_frame * h.in_palm;
-            if let Some(&b) = self
+            if let Some(b) = self
                 .obstacles
-                .intersecting(&h.shape, &pose, &h.may_touch)
-                .first()
+                .first_within(&h.shape, &pose, h.clearance, &h.may_touch)
             {
                 return Some(format!(
                     "the held object hits {}",

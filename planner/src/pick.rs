@@ -19,7 +19,7 @@ use std::time::Instant;
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use robots::{Pose, Robot};
 
-use crate::collision_world::{CollisionWorld, HeldObject};
+use crate::collision_world::{CollisionWorld, HeldObject, HELD_CLEARANCE};
 use crate::motion::{
     chain_dofs, connect, end_of, moved, palm_ik, plan_reach, pregrasp_palm, straight, Motion, Steps,
 };
@@ -377,6 +377,7 @@ impl<'a> Grip<'_, 'a> {
             in_palm: self.grasp.hand_pose.inverse(),
             may_touch,
             touch_links,
+            clearance: HELD_CLEARANCE,
         });
         w
     }

@@ -394,6 +394,33 @@ impl Environment {
         hit
     }
 
+    /// The lowest-numbered body not in `ignore` that `shape` at `pose` comes closer to than
+    /// `margin` (touching and penetrating included); `None` when it keeps that clearance from
+    /// all of them. With a `margin` of 0 it is the first of [`Environment::intersecting`].
+    pub fn first_within(
+        &self,
+        shape: &SharedShape,
+        pose: &Pose,
+        margin: f64,
+        ignore: &[usize],
+    ) -> Option<usize> {
+        let aabb = shape.compute_aabb(pose).loosened(margin.max(0.0));
+        let hit = self.bvh.intersect_aabb(&aabb).map(|i| i as usize).filter(|&i| {
+            !ignore.contains(&i) && {
+                let b = &self.bodies[i];
+                if margin > 0.0 {
+                    // A failed query counts as too close: a clearance is a safety margin.
+                    query::distance(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
+                        .map_or(true, |d| d < margin)
+                } else {
+                    query::intersection_test(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
+                        .unwrap_or(false)
+                }
+            }
+        });
+        hit.min()
+    }
+
     /// Smallest distance from `shape` at `pose` to any body not in `ignore` (0 when touching or
     /// penetrating), with the body index; `None` for an empty environment.
     pub fn distance(

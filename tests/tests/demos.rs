@@ -211,15 +211,14 @@ fn regrasp_demo_succeeds_in_both_scenarios() {
 }
 
 #[test]
-#[ignore = "flaky (issue 13, open): the hand-over plan carries object 2 up to 5.6 mm into the \
-            box at one point, between the planner's collision samples; the executor's re-check \
-            catches it in some runs (FAULT) and not in others. Needs a clearance margin for \
-            held objects in the planner. Run with --ignored"]
 fn with_object_2_on_the_left_the_planner_hands_it_over_to_drop_it() {
     // planner/scenes/trash_can_left.toml: object 2 among obstacles on the robot's left, the can
     // on its right; the requests name no hand. Both objects end in the can (run_trash_can),
     // object 2 by a hand-over the planner chose: picked by the left hand, taken over and
-    // released by the right, the plan's labels saying so.
+    // released by the right, the plan's labels saying so. The executor re-checks the plan at
+    // other samples than the planner's: before the held object kept a clearance
+    // (planner::collision_world::HELD_CLEARANCE) it grazed the box 5.6 mm deep between two of
+    // the planner's samples, and the executor faulted in some runs.
     let scenario = "planner/scenes/trash_can_left.toml";
     let log = run_trash_can(scenario);
     let plans = completed_plans(&log);
