@@ -28,9 +28,11 @@ pub struct HeldObject {
     pub clearance: f64,
 }
 
-/// The clearance a held object keeps from the obstacles it does not rest on (m): 1 cm, twice
-/// the executor's graze tolerance ([`robots::GRAZE_TOLERANCE`]). The trash-can hand-over
-/// carried an object 5.6 mm into the can's wall between two samples without it.
+/// The clearance a held object keeps from the obstacles it does not rest on (m): 5 mm, the
+/// executor's graze tolerance ([`robots::GRAZE_TOLERANCE`]), so that what it sweeps between
+/// two samples stays within what the executor tolerates. Without it the trash-can hand-over
+/// carried an object 5.6 mm into the can's wall between two samples; with 1 cm, object 1 of
+/// the trash-can scene, which stands that close to the can, had no lift pose.
 pub const HELD_CLEARANCE: f64 = 0.005;
 
 /// The robot among obstacles, with an optional free target object and an optional held one.

@@ -405,19 +405,23 @@ impl Environment {
         ignore: &[usize],
     ) -> Option<usize> {
         let aabb = shape.compute_aabb(pose).loosened(margin.max(0.0));
-        let hit = self.bvh.intersect_aabb(&aabb).map(|i| i as usize).filter(|&i| {
-            !ignore.contains(&i) && {
-                let b = &self.bodies[i];
-                if margin > 0.0 {
-                    // A failed query counts as too close: a clearance is a safety margin.
-                    query::distance(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
-                        .map_or(true, |d| d < margin)
-                } else {
-                    query::intersection_test(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
-                        .unwrap_or(false)
+        let hit = self
+            .bvh
+            .intersect_aabb(&aabb)
+            .map(|i| i as usize)
+            .filter(|&i| {
+                !ignore.contains(&i) && {
+                    let b = &self.bodies[i];
+                    if margin > 0.0 {
+                        // A failed query counts as too close: a clearance is a safety margin.
+                        query::distance(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
+                            .map_or(true, |d| d < margin)
+                    } else {
+                        query::intersection_test(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
+                            .unwrap_or(false)
+                    }
                 }
-            }
-        });
+            });
         hit.min()
     }
 
