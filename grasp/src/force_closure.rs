@@ -196,6 +196,9 @@ fn tangent_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
 
 /// The wrenches of the friction-cone edges of every contact (`cone_edges` per contact, or one
 /// per contact when μ = 0).
+///
+/// # Errors
+/// [`Error::InvalidInput`] for invalid parameters or a non-finite or zero-length contact.
 pub fn contact_wrenches(contacts: &[Contact], params: &ForceClosureParams) -> Result<Vec<Wrench>> {
     params.validate()?;
     let per_contact = if params.mu > 0.0 {
@@ -203,37 +206,8 @@ pub fn contact_wrenches(contacts: &[Contact], params: &ForceClosureParams) -> Re
     } else {
         1
     };
-    let mut wrenches = Vec::with_capacity(contacts.len() * per_contact);
-    for (i, c) in contacts.iter().enumerate() {
-        if !all_finite(c.point.coords.iter()) || !all_finite(c.normal.iter()) {
-            return Err(Error::InvalidInput(format!(
-                "contact {i} has a non-finite point or normal: {:?}",
-                c
-            )));
-        }
-        let len = c.normal.norm();
-        if len < 1e-12 {
-            return Err(Error::InvalidInput(format!(
-                "contact {i} has a zero-length normal"
-            )));
-        }
-        let n = c.normal / len;
-        let inward = -n;
-        let arm = c.point - params.center_of_mass;
-        let mut push = |f: Vector3<f64>| {
-            let tau = arm.cross(&f) / params.torque_scale;
-            wrenches.push(Wrench::new(f.x, f.y, f.z, tau.x, tau.y, tau.z));
-        };
-        if params.mu > 0.0 {
-            let (t1, t2) = tangent_basis(&n);
-            for j in 0..params.cone_edges {
-                let theta = std::f64::consts::TAU * j as f64 / params.cone_edges as f64;
-                push(inward + params.mu * (theta.cos() * t1 + theta.sin() * t2));
-            }
-        } else {
-            push(inward);
-        }
-    }
+    let mut wrenches = Vec::with_capacity(contacts.len().saturating_mul(per_contact));
+    contact_wrenches_into(contacts, params, &mut wrenches)?;
     Ok(wrenches)
 }
 
@@ -417,4 +391,357 @@ pub fn lp_force_closure(wrenches: &[Wrench]) -> Result<LpForceClosure> {
         rank,
         is_force_closure: rank == 6 && margin > LP_MARGIN_TOLERANCE,
     })
+}
+
+/// Largest support `max_i d̂·wᵢ` (d̂ a unit direction) that [`exclusion_certificate`] accepts as
+/// proof that ε = 0. A unit direction along which no wrench reaches further than this bounds
+/// the true ε by it; Qhull's ε differs from the true one by round-off (~1e-15 on unit-sized
+/// wrenches), so a bound 10× below [`EPSILON_TOLERANCE`] cannot turn into a Qhull ε above it.
+pub const EXCLUSION_TOLERANCE: f64 = 1e-13;
+
+/// Rows of the screening LP: six wrench components and the convexity row.
+const LP_ROWS: usize = 7;
+
+/// Reusable buffers of [`exclusion_certificate`] (and of [`screened_quality`]), so that
+/// screening thousands of contact sets allocates nothing once the buffers have grown.
+#[derive(Debug, Default, Clone)]
+pub struct ForceClosureScratch {
+    /// The contacts actually scored (see [`distinct_contacts_into`]).
+    pub contacts: Vec<Contact>,
+    /// Their friction-cone wrenches.
+    pub wrenches: Vec<Wrench>,
+    tableau: Vec<f64>,
+    basis: Vec<usize>,
+}
+
+impl ForceClosureScratch {
+    /// Empty buffers.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// Two contacts closer than this in point and in normal are one contact (see
+/// [`distinct_contacts_into`]).
+pub const DUPLICATE_CONTACT_DISTANCE: f64 = 1e-6;
+
+/// Writes into `out` the contacts of `points_and_normals` without repeats: a contact whose point
+/// and normal are both within [`DUPLICATE_CONTACT_DISTANCE`] of an earlier kept one is dropped.
+/// Touching patches of neighbouring sub-shapes repeat corners; a repeated contact adds no
+/// wrench and makes the hull needlessly degenerate for Qhull. These are the contacts ε is
+/// computed from; the grasp-set file stores all of them (its format predates the rule).
+pub fn distinct_contacts_into(
+    points_and_normals: impl IntoIterator<Item = (Point3<f64>, Vector3<f64>)>,
+    out: &mut Vec<Contact>,
+) {
+    out.clear();
+    for (point, normal) in points_and_normals {
+        push_distinct(out, Contact::new(point, normal));
+    }
+}
+
+/// Appends `k` to `kept` unless it repeats one of them (the rule of [`distinct_contacts_into`]).
+pub(crate) fn push_distinct(kept: &mut Vec<Contact>, k: Contact) {
+    if !kept.iter().any(|o| {
+        (o.point - k.point).norm() < DUPLICATE_CONTACT_DISTANCE
+            && (o.normal - k.normal).norm() < DUPLICATE_CONTACT_DISTANCE
+    }) {
+        kept.push(k);
+    }
+}
+
+/// [`distinct_contacts_into`] into a new vector.
+pub fn distinct_contacts(
+    points_and_normals: impl IntoIterator<Item = (Point3<f64>, Vector3<f64>)>,
+) -> Vec<Contact> {
+    let mut out = Vec::new();
+    distinct_contacts_into(points_and_normals, &mut out);
+    out
+}
+
+/// [`contact_wrenches`] into `out` (cleared first), so a caller can reuse one buffer.
+///
+/// # Errors
+/// [`Error::InvalidInput`] for invalid parameters or a non-finite or zero-length contact.
+pub fn contact_wrenches_into(
+    contacts: &[Contact],
+    params: &ForceClosureParams,
+    out: &mut Vec<Wrench>,
+) -> Result<()> {
+    out.clear();
+    params.validate()?;
+    for (i, c) in contacts.iter().enumerate() {
+        if !all_finite(c.point.coords.iter()) || !all_finite(c.normal.iter()) {
+            return Err(Error::InvalidInput(format!(
+                "contact {i} has a non-finite point or normal: {:?}",
+                c
+            )));
+        }
+        let len = c.normal.norm();
+        if len < 1e-12 {
+            return Err(Error::InvalidInput(format!(
+                "contact {i} has a zero-length normal"
+            )));
+        }
+        let n = c.normal / len;
+        let inward = -n;
+        let arm = c.point - params.center_of_mass;
+        let mut push = |f: Vector3<f64>| {
+            let tau = arm.cross(&f) / params.torque_scale;
+            out.push(Wrench::new(f.x, f.y, f.z, tau.x, tau.y, tau.z));
+        };
+        if params.mu > 0.0 {
+            let (t1, t2) = tangent_basis(&n);
+            for j in 0..params.cone_edges {
+                let theta = std::f64::consts::TAU * j as f64 / params.cone_edges as f64;
+                push(inward + params.mu * (theta.cos() * t1 + theta.sin() * t2));
+            }
+        } else {
+            push(inward);
+        }
+    }
+    Ok(())
+}
+
+/// A cheap proof that a wrench set is **not** force closure, without a hull: a unit direction
+/// `d̂` along which no wrench reaches further than [`EXCLUSION_TOLERANCE`]
+/// (`max_i d̂·wᵢ ≤ EXCLUSION_TOLERANCE`), so the origin is outside the hull, on its boundary or
+/// inside by less than that, and ε (by Qhull, as [`epsilon_of_wrenches`] computes it) is 0.
+/// Returns that largest support `max_i d̂·wᵢ`, or `None` when no such direction was found: the
+/// set may be force closure and only the hull can tell (the proof is one-sided, so using it to
+/// skip hulls never changes an ε).
+///
+/// Sets of fewer than 7 wrenches are flat (their affine dimension is at most 5) and are
+/// answered `Some(0.0)` without solving, as [`epsilon_of_wrenches`] gives them ε = 0.
+///
+/// How: a ray from the wrenches' centroid `ḡ` (inside the hull when the set is
+/// full-dimensional) through the origin leaves the hull at `−α ḡ`; the origin is strictly
+/// inside iff `α > 0`. The LP `max α` s.t. `Σλᵢwᵢ + (α+1)ḡ = ḡ`, `Σλᵢ = 1`, `λ ≥ 0` has 7 rows
+/// whatever the number of wrenches, so a dense two-phase simplex (Bland's rule) solves it in
+/// microseconds; its dual at the optimum is the exit facet's normal, which is checked against
+/// every wrench here, so a numerically poor LP can only cost a hull, never a wrong answer.
+pub fn exclusion_certificate(
+    wrenches: &[Wrench],
+    scratch: &mut ForceClosureScratch,
+) -> Option<f64> {
+    let n = wrenches.len();
+    if n < LP_ROWS {
+        return Some(0.0);
+    }
+    if wrenches.iter().any(|w| !all_finite(w.iter())) {
+        return None;
+    }
+    let mut g = Wrench::zeros();
+    for w in wrenches {
+        g += w;
+    }
+    g /= n as f64;
+    let scale = wrenches.iter().map(|w| w.amax()).fold(0.0, f64::max);
+    // The ray needs a direction: a centroid at the origin means the origin is (nearly) the
+    // centroid, i.e. inside if anything, and the hull decides.
+    if scale <= 0.0 || g.norm() <= 1e-9 * scale {
+        return None;
+    }
+    let d = solve_exit_facet(wrenches, &g, scratch)?;
+    let len = d.norm();
+    if !len.is_finite() || len <= 0.0 {
+        return None;
+    }
+    let support = wrenches
+        .iter()
+        .map(|w| w.dot(&d) / len)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (support <= EXCLUSION_TOLERANCE).then_some(support)
+}
+
+/// The two-phase simplex of [`exclusion_certificate`]: returns `-y_w`, minus the wrench part of
+/// the optimal dual, or `None` when the solver cannot finish cleanly (degenerate basis it
+/// cannot leave, iteration cap, unboundedness from round-off).
+fn solve_exit_facet(
+    wrenches: &[Wrench],
+    g: &Wrench,
+    scratch: &mut ForceClosureScratch,
+) -> Option<Wrench> {
+    let n = wrenches.len();
+    // Columns: λ₀..λₙ₋₁, a = α + 1 (≥ 0, since λ uniform gives α = −1), 7 artificials, rhs.
+    let col_a = n;
+    let art0 = n + 1;
+    let rhs = art0 + LP_ROWS;
+    let width = rhs + 1;
+    let obj = LP_ROWS; // the objective row (reduced costs) after the constraint rows
+    let t = &mut scratch.tableau;
+    t.clear();
+    t.resize((LP_ROWS + 1) * width, 0.0);
+    let mut sign = [1.0f64; LP_ROWS];
+    for r in 0..LP_ROWS {
+        let b = if r < 6 { g[r] } else { 1.0 };
+        // Rows with a negative right-hand side are negated so the artificials start feasible.
+        sign[r] = if b < 0.0 { -1.0 } else { 1.0 };
+        let row = &mut t[r * width..(r + 1) * width];
+        for (i, w) in wrenches.iter().enumerate() {
+            row[i] = sign[r] * if r < 6 { w[r] } else { 1.0 };
+        }
+        row[col_a] = sign[r] * if r < 6 { g[r] } else { 0.0 };
+        row[art0 + r] = 1.0;
+        row[rhs] = sign[r] * b;
+    }
+    let basis = &mut scratch.basis;
+    basis.clear();
+    basis.extend(art0..art0 + LP_ROWS);
+
+    // Phase 1: maximise −Σ artificials. Reduced cost of column j: c_B B⁻¹ A_j − c_j.
+    for j in 0..width {
+        let mut s = 0.0;
+        for r in 0..LP_ROWS {
+            s -= t[r * width + j];
+        }
+        t[obj * width + j] = if (art0..rhs).contains(&j) { 0.0 } else { s };
+    }
+    simplex_iterate(t, basis, width, art0)?;
+    let scale_b = 1.0 + g.amax();
+    if t[obj * width + rhs] < -1e-9 * scale_b {
+        return None; // infeasible: impossible for this LP, so round-off; let the hull decide
+    }
+    // Drive artificials still basic (at zero) out of the basis.
+    for r in 0..LP_ROWS {
+        if basis[r] >= art0 {
+            let row = &t[r * width..(r + 1) * width];
+            // No non-artificial entry: the row is a combination of the others (a flat set, whose
+            // wrenches' affine hull misses a dimension). The artificial stays basic at zero and
+            // can never move, as no column has an entry in its row.
+            if let Some(j) = (0..art0).find(|&j| row[j].abs() > 1e-9) {
+                pivot(t, basis, width, r, j);
+            }
+        }
+    }
+    // Phase 2: maximise a (cost 1 on column a, 0 elsewhere; artificials may not re-enter).
+    for j in 0..width {
+        let mut s = 0.0;
+        for r in 0..LP_ROWS {
+            if basis[r] == col_a {
+                s += t[r * width + j];
+            }
+        }
+        t[obj * width + j] = s - if j == col_a { 1.0 } else { 0.0 };
+    }
+    simplex_iterate(t, basis, width, art0)?;
+    // The dual of the (sign-flipped) rows is the objective row under the artificial columns
+    // (their cost is 0 in phase 2); undo the flips.
+    let mut d = Wrench::zeros();
+    for k in 0..6 {
+        d[k] = -sign[k] * t[obj * width + art0 + k];
+    }
+    Some(d)
+}
+
+/// Simplex iterations with Bland's rule on the tableau (maximisation; the objective row holds
+/// reduced costs, optimal when none is negative). Only columns below `enter_limit` may enter.
+/// `None` on unboundedness or when the iteration cap is hit.
+fn simplex_iterate(
+    t: &mut [f64],
+    basis: &mut [usize],
+    width: usize,
+    enter_limit: usize,
+) -> Option<()> {
+    const REDUCED_COST_TOL: f64 = 1e-12;
+    const PIVOT_TOL: f64 = 1e-12;
+    let rhs = width - 1;
+    let obj = LP_ROWS;
+    // Bland's rule cannot cycle; the cap only guards against round-off loops.
+    for _ in 0..50 * (width + LP_ROWS) {
+        let Some(j) = (0..enter_limit).find(|&j| t[obj * width + j] < -REDUCED_COST_TOL) else {
+            return Some(());
+        };
+        let mut leave: Option<(usize, f64)> = None;
+        for r in 0..LP_ROWS {
+            let a = t[r * width + j];
+            if a > PIVOT_TOL {
+                let ratio = t[r * width + rhs] / a;
+                let better = match leave {
+                    None => true,
+                    Some((l, best)) => ratio < best || (ratio == best && basis[r] < basis[l]),
+                };
+                if better {
+                    leave = Some((r, ratio));
+                }
+            }
+        }
+        let (r, _) = leave?;
+        pivot(t, basis, width, r, j);
+    }
+    None
+}
+
+/// Gauss–Jordan pivot on row `r`, column `j` (every row, the objective row included).
+fn pivot(t: &mut [f64], basis: &mut [usize], width: usize, r: usize, j: usize) {
+    let p = t[r * width + j];
+    for x in &mut t[r * width..(r + 1) * width] {
+        *x /= p;
+    }
+    for k in 0..=LP_ROWS {
+        if k == r {
+            continue;
+        }
+        let f = t[k * width + j];
+        if f != 0.0 {
+            for c in 0..width {
+                t[k * width + c] -= f * t[r * width + c];
+            }
+        }
+    }
+    basis[r] = j;
+}
+
+/// What [`screened_quality`] found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Screened {
+    /// [`exclusion_certificate`] proved ε = 0; no hull was built. Holds the certificate's
+    /// largest support.
+    Excluded(f64),
+    /// The hull was built: the quality [`epsilon_of_wrenches`] gives.
+    Hull(ForceClosureQuality),
+}
+
+impl Screened {
+    /// ε (0 when excluded).
+    pub fn epsilon(&self) -> f64 {
+        match self {
+            Screened::Excluded(_) => 0.0,
+            Screened::Hull(q) => q.epsilon,
+        }
+    }
+
+    /// Hull volume (0 when excluded, where [`force_closure_quality`] would give the volume of
+    /// a hull that does not contain the origin).
+    pub fn volume(&self) -> f64 {
+        match self {
+            Screened::Excluded(_) => 0.0,
+            Screened::Hull(q) => q.volume,
+        }
+    }
+}
+
+/// The ε of `contacts` as [`force_closure_quality`] computes it, with a hull only for sets
+/// that [`exclusion_certificate`] cannot exclude: ε is bit for bit that of
+/// [`force_closure_quality`], and so is the whole quality when the hull is built. An excluded
+/// set has ε = 0 and no volume (its hull is never built; nothing keeps a set without force
+/// closure). The wrenches are left in `scratch.wrenches`.
+///
+/// # Errors
+/// As [`force_closure_quality`]: invalid parameters or contacts, or a Qhull failure
+/// ([`Error::Hull`]) on a set that was not excluded.
+pub fn screened_quality(
+    contacts: &[Contact],
+    params: &ForceClosureParams,
+    scratch: &mut ForceClosureScratch,
+) -> Result<Screened> {
+    let mut wrenches = std::mem::take(&mut scratch.wrenches);
+    let r = contact_wrenches_into(contacts, params, &mut wrenches).and_then(|()| {
+        match exclusion_certificate(&wrenches, scratch) {
+            Some(s) => Ok(Screened::Excluded(s)),
+            None => epsilon_of_wrenches(&wrenches).map(Screened::Hull),
+        }
+    });
+    scratch.wrenches = wrenches;
+    r
 }

@@ -105,6 +105,31 @@ pub struct Grasp {
     pub volume: f64,
 }
 
+impl Grasp {
+    /// The contacts ε was computed from: [`Grasp::contacts`] without repeats
+    /// ([`crate::force_closure::distinct_contacts`], the rule the precomputation applies before
+    /// scoring). The file keeps every contact the policy found, repeats included, so this is
+    /// what an independent check of ε (or an export for one) must use.
+    pub fn scored_contacts(&self) -> Vec<crate::Contact> {
+        crate::force_closure::distinct_contacts(self.contacts.iter().map(|c| (c.point, c.normal)))
+    }
+
+    /// For each of [`Grasp::scored_contacts`], the index in [`Grasp::contacts`] of the contact
+    /// it is (the first of its repeats), so that an export can name the link.
+    pub fn scored_contact_indices(&self) -> Vec<usize> {
+        let mut kept: Vec<crate::Contact> = Vec::new();
+        let mut indices = Vec::new();
+        for (i, c) in self.contacts.iter().enumerate() {
+            let before = kept.len();
+            crate::force_closure::push_distinct(&mut kept, crate::Contact::new(c.point, c.normal));
+            if kept.len() > before {
+                indices.push(i);
+            }
+        }
+        indices
+    }
+}
+
 /// A grasp-set file in memory: the header and the grasps. The file's grasp count is
 /// `grasps.len()` (not stored twice, so it cannot disagree).
 #[derive(Debug, Clone, PartialEq)]

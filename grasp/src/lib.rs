@@ -4,7 +4,8 @@
 //! - [`grasp_policy`]: the paper's grasping policy (Fig. 3): palm at P_t along P_d, rolled by
 //!   P_r, in preshape P_p, backed out of collision, fingers closed until contact.
 //! - [`force_closure`]: the ε force-closure quality of a set of contacts (friction cones,
-//!   6-D wrench hull by Qhull) and an independent LP force-closure test.
+//!   6-D wrench hull by Qhull), a cheap exact screen that proves sets not force closure
+//!   without a hull, and an independent LP force-closure test.
 //! - [`grasp_set`]: the versioned, checksummed binary grasp-set file, with the hashes of the
 //!   models it was computed for, and a cache directory keyed by hand, object and parameters.
 //! - [`precompute`]: N·R·M candidates from ray-grid surface samples, run through the policy
@@ -25,9 +26,10 @@ pub mod precompute;
 
 pub use error::{Error, HashedModel, Result};
 pub use force_closure::{
-    contact_wrenches, epsilon_of_wrenches, force_closure_quality, lp_force_closure,
-    max_distance_from, wrench_rank, Contact, ForceClosureParams, ForceClosureQuality,
-    LpForceClosure, Wrench,
+    contact_wrenches, contact_wrenches_into, distinct_contacts, epsilon_of_wrenches,
+    exclusion_certificate, force_closure_quality, lp_force_closure, max_distance_from,
+    screened_quality, wrench_rank, Contact, ForceClosureParams, ForceClosureQuality,
+    ForceClosureScratch, LpForceClosure, Screened, Wrench,
 };
 pub use grasp_set::{
     hash_bytes, Grasp, GraspCache, GraspCacheKey, GraspContact, GraspSet, GraspSetHeader,

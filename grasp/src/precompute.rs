@@ -6,14 +6,19 @@
 //! The candidates are evaluated in parallel (rayon) but collected in candidate order, so the
 //! file is the same whatever the number of threads.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use robots::{ObjectModel, Robot};
 
-use crate::force_closure::{force_closure_quality, max_distance_from, Contact, ForceClosureParams};
+use crate::force_closure::{
+    contact_wrenches_into, distinct_contacts_into, epsilon_of_wrenches, exclusion_certificate,
+    max_distance_from, ForceClosureParams, ForceClosureScratch, Wrench,
+};
 use crate::grasp_policy::{self, GraspParams, PolicyParams, PolicyResult};
 use crate::grasp_set::{hash_bytes, Grasp, GraspContact, GraspSet, GraspSetHeader, SamplingParams};
 use crate::{Error, Result};
@@ -78,6 +83,45 @@ pub struct PrecomputeReport {
     pub force_closure: usize,
     /// Wall-clock seconds.
     pub seconds: f64,
+    /// Per-stage times and counts.
+    pub stages: StageTimes,
+}
+
+/// Where a precomputation's time went. The stage times are thread seconds summed over the
+/// worker threads (with T threads they add up to about T × the parallel part of the wall time;
+/// on a loaded machine they include time a thread waited for a core).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StageTimes {
+    /// Seconds of surface sampling, centre of mass and ρ before the candidates run (wall).
+    pub setup: f64,
+    /// Seconds in the grasping policy (placing the hand, closing the fingers).
+    pub policy: f64,
+    /// Seconds building contacts and wrenches and running the force-closure screen
+    /// ([`crate::force_closure::exclusion_certificate`]).
+    pub screen: f64,
+    /// Seconds in the rank test and Qhull (ε, volume) for the sets the screen did not exclude
+    /// (and in looking up repeated sets).
+    pub hull: f64,
+    /// Seconds turning force-closure results into grasps and collecting them.
+    pub collect: f64,
+    /// Contact sets the screen proved not force closure (no hull built).
+    pub excluded: usize,
+    /// Contact sets that went on to the rank test and the hull.
+    pub hulls: usize,
+    /// Contact sets not excluded whose wrenches were bit for bit those of an earlier set, so
+    /// its ε and volume were reused instead of a new hull.
+    pub reused_hulls: usize,
+    /// With [`PrecomputeOptions::check_screen`]: excluded sets whose hull nevertheless gave
+    /// ε > 0 (must be 0; the excluded set is still reported with ε = 0 as without the check).
+    pub screen_disagreements: usize,
+}
+
+/// Diagnostics of a precomputation that do not change its result.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PrecomputeOptions {
+    /// Also build the hull of every set the screen excluded and count those with ε > 0 in
+    /// [`StageTimes::screen_disagreements`] (slow: the hulls the screen exists to skip).
+    pub check_screen: bool,
 }
 
 impl PrecomputeReport {
@@ -156,11 +200,39 @@ pub fn candidates(
 
 /// Computes the force-closure grasp set of `hand` of `robot` on `object`. `progress(done,
 /// total)` is called from worker threads as candidates finish.
+///
+/// # Errors
+/// Unknown hand or preshape, `rolls == 0`, an object without surface, a failure of the policy
+/// or invalid force-closure parameters (a Qhull failure on one grasp is not an error: that
+/// grasp counts as not force closure).
 pub fn precompute(
     robot: &Robot,
     hand: &str,
     object: &ObjectModel,
     params: &PrecomputeParams,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(GraspSet, PrecomputeReport)> {
+    precompute_with_options(
+        robot,
+        hand,
+        object,
+        params,
+        &PrecomputeOptions::default(),
+        progress,
+    )
+}
+
+/// [`precompute`] with diagnostics ([`PrecomputeOptions`]); the set is the same whatever the
+/// options.
+///
+/// # Errors
+/// As [`precompute`].
+pub fn precompute_with_options(
+    robot: &Robot,
+    hand: &str,
+    object: &ObjectModel,
+    params: &PrecomputeParams,
+    options: &PrecomputeOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(GraspSet, PrecomputeReport)> {
     let start = Instant::now();
@@ -197,18 +269,31 @@ pub fn precompute(
         .with_cone_edges(params.cone_edges);
     let (points, cands) = candidates(object, &centre, params, &preshapes)?;
     let q0 = robot.model.zero_config();
+    let dofs = hand_dofs(robot, hand)?;
     let done = AtomicUsize::new(0);
     let total = cands.len();
-    let evaluated: Vec<Result<Option<Grasp>>> = cands
+    let timers = StageTimers::default();
+    let setup = start.elapsed().as_secs_f64();
+    let evaluated: Vec<Result<Option<Option<Grasp>>>> = cands
         .par_iter()
-        .map(|g| {
+        .map_init(ForceClosureScratch::new, |scratch, g| {
+            let t0 = Instant::now();
             let r = grasp_policy::run(robot, hand, &q0, &object.shape, g, &params.policy_params);
+            timers.policy.add(t0);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             match r? {
                 None => Ok(None),
                 Some(res) => {
-                    let subset = preshapes.iter().position(|&p| p == g.preshape).unwrap_or(0);
-                    to_grasp(robot, hand, g, subset, &res, &fc).map(Some)
+                    let (epsilon, volume) = score(&res, &fc, scratch, &timers, options)?;
+                    if epsilon > 0.0 {
+                        let t = Instant::now();
+                        let subset = preshapes.iter().position(|&p| p == g.preshape).unwrap_or(0);
+                        let grasp = to_grasp(robot, hand, g, subset, &dofs, &res, epsilon, volume)?;
+                        timers.collect.add(t);
+                        Ok(Some(Some(grasp)))
+                    } else {
+                        Ok(Some(None))
+                    }
                 }
             }
         })
@@ -218,9 +303,7 @@ pub fn precompute(
     for e in evaluated {
         if let Some(g) = e? {
             placed += 1;
-            if g.epsilon > 0.0 {
-                grasps.push(g);
-            }
+            grasps.extend(g);
         }
     }
     let (hand_hash, object_hash) = model_hashes(robot.name(), &object.name)?;
@@ -253,6 +336,17 @@ pub fn precompute(
         placed,
         force_closure: grasps.len(),
         seconds: start.elapsed().as_secs_f64(),
+        stages: StageTimes {
+            setup,
+            policy: timers.policy.seconds(),
+            screen: timers.screen.seconds(),
+            hull: timers.hull.seconds(),
+            collect: timers.collect.seconds(),
+            excluded: timers.excluded.load(Ordering::Relaxed),
+            hulls: timers.hulls.load(Ordering::Relaxed),
+            reused_hulls: timers.reused.load(Ordering::Relaxed),
+            screen_disagreements: timers.disagreements.load(Ordering::Relaxed),
+        },
     };
     Ok((GraspSet { header, grasps }, report))
 }
@@ -270,46 +364,123 @@ pub fn hand_dofs(robot: &Robot, hand: &str) -> Result<Vec<usize>> {
         .collect())
 }
 
+/// Nanoseconds accumulated by several threads.
+#[derive(Default)]
+struct Timer(AtomicU64);
+
+impl Timer {
+    fn add(&self, since: Instant) {
+        self.0
+            .fetch_add(since.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    }
+    fn seconds(&self) -> f64 {
+        self.0.load(Ordering::Relaxed) as f64 * 1e-9
+    }
+}
+
+/// The stage clocks and counters the worker threads share.
+#[derive(Default)]
+struct StageTimers {
+    policy: Timer,
+    screen: Timer,
+    hull: Timer,
+    collect: Timer,
+    excluded: AtomicUsize,
+    hulls: AtomicUsize,
+    reused: AtomicUsize,
+    disagreements: AtomicUsize,
+    /// (ε, volume) by the exact bits of the wrenches.
+    memo: Mutex<HashMap<Vec<u64>, (f64, f64)>>,
+}
+
+/// ε and hull volume of a policy result: the distinct contacts, their wrenches, the exclusion
+/// screen, and the rank test and hull only for the sets the screen cannot exclude. The result
+/// is bit for bit [`crate::force_closure::force_closure_quality`]'s on the distinct contacts:
+/// an excluded set has ε = 0 (and is not kept) either way.
+fn score(
+    res: &PolicyResult,
+    fc: &ForceClosureParams,
+    scratch: &mut ForceClosureScratch,
+    timers: &StageTimers,
+    options: &PrecomputeOptions,
+) -> Result<(f64, f64)> {
+    let t = Instant::now();
+    let mut contacts = std::mem::take(&mut scratch.contacts);
+    let mut wrenches = std::mem::take(&mut scratch.wrenches);
+    distinct_contacts_into(
+        res.contacts
+            .iter()
+            .map(|c| (c.contact.point2, c.contact.normal2)),
+        &mut contacts,
+    );
+    let built = contact_wrenches_into(&contacts, fc, &mut wrenches);
+    let excluded = built.is_ok() && exclusion_certificate(&wrenches, scratch).is_some();
+    timers.screen.add(t);
+    let result = built.and_then(|()| {
+        if excluded {
+            timers.excluded.fetch_add(1, Ordering::Relaxed);
+            if options.check_screen && hull_quality(&wrenches)?.0 > 0.0 {
+                timers.disagreements.fetch_add(1, Ordering::Relaxed);
+            }
+            return Ok((0.0, 0.0));
+        }
+        let t = Instant::now();
+        // Candidates that differ only in roll or preshape often end in the very same contacts
+        // (up to 2.6× repeats in the shipped Barrett sets); Qhull is deterministic, so the
+        // same wrench bits give the same ε and volume bits and one hull serves them all.
+        let key: Vec<u64> = wrenches
+            .iter()
+            .flat_map(|w| w.iter().map(|x| x.to_bits()))
+            .collect();
+        let known = timers.memo.lock().ok().and_then(|m| m.get(&key).copied());
+        let q = match known {
+            Some(q) => {
+                timers.reused.fetch_add(1, Ordering::Relaxed);
+                Ok(q)
+            }
+            None => {
+                timers.hulls.fetch_add(1, Ordering::Relaxed);
+                let q = hull_quality(&wrenches);
+                if let (Ok(q), Ok(mut m)) = (&q, timers.memo.lock()) {
+                    m.insert(key, *q);
+                }
+                q
+            }
+        };
+        timers.hull.add(t);
+        q
+    });
+    scratch.contacts = contacts;
+    scratch.wrenches = wrenches;
+    result
+}
+
+/// (ε, volume) by the rank test and Qhull. Qhull can still give up on nearly flat wrench sets;
+/// such a grasp is not force closure (the rule for degenerate sets) rather than a failed run.
+fn hull_quality(wrenches: &[Wrench]) -> Result<(f64, f64)> {
+    match epsilon_of_wrenches(wrenches) {
+        Ok(q) => Ok((q.epsilon, q.volume)),
+        Err(Error::Hull(e)) => {
+            tracing::debug!("wrench hull failed, grasp counted as not force closure: {e}");
+            Ok((0.0, 0.0))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+#[allow(clippy::too_many_arguments)] // one private call site; a struct would only rename them
 fn to_grasp(
     robot: &Robot,
     hand: &str,
     params: &GraspParams,
     preshape_index: usize,
+    dofs: &[usize],
     res: &PolicyResult,
-    fc: &ForceClosureParams,
+    epsilon: f64,
+    volume: f64,
 ) -> Result<Grasp> {
     let h = robot.hand(hand)?;
-    // Touching patches of neighbouring sub-shapes repeat corners; a repeated contact adds no
-    // wrench and makes the hull needlessly degenerate for Qhull.
-    let mut contacts: Vec<Contact> = Vec::new();
-    for c in &res.contacts {
-        let k = Contact::new(c.contact.point2, c.contact.normal2);
-        if !contacts
-            .iter()
-            .any(|o| (o.point - k.point).norm() < 1e-6 && (o.normal - k.normal).norm() < 1e-6)
-        {
-            contacts.push(k);
-        }
-    }
-    // Qhull can still give up on nearly flat wrench sets; such a grasp is not force closure
-    // (the rule for degenerate sets) rather than a failed run.
-    let quality = match force_closure_quality(&contacts, fc) {
-        Ok(q) => q,
-        Err(Error::Hull(e)) => {
-            tracing::debug!("wrench hull failed, grasp counted as not force closure: {e}");
-            crate::force_closure::ForceClosureQuality {
-                epsilon: 0.0,
-                volume: 0.0,
-                is_force_closure: false,
-                rank: 0,
-                hull_dim: 0,
-                num_wrenches: contacts.len(),
-            }
-        }
-        Err(e) => return Err(e),
-    };
     let preshape = &h.preshapes[params.preshape];
-    let dofs = hand_dofs(robot, hand)?;
     let mut preshape_q = robot.model.zero_config();
     h.apply_preshape(&robot.model, &mut preshape_q, &preshape.name)?;
     Ok(Grasp {
@@ -320,6 +491,8 @@ fn to_grasp(
         preshape_joints: dofs.iter().map(|&d| preshape_q[d]).collect(),
         hand_pose: res.palm,
         finger_joints: dofs.iter().map(|&d| res.q[d]).collect(),
+        // All the policy's contacts, repeats included: the file format stores them so (ε is
+        // computed from `Grasp::scored_contacts`, the distinct ones).
         contacts: res
             .contacts
             .iter()
@@ -329,8 +502,8 @@ fn to_grasp(
                 link: robot.model.links[c.link].name.clone(),
             })
             .collect(),
-        epsilon: quality.epsilon,
-        volume: quality.volume,
+        epsilon,
+        volume,
     })
 }
 

@@ -2,8 +2,9 @@
 //! agreement with two independent computations (an LP test and scipy's Qhull).
 
 use grasp::force_closure::{
-    contact_wrenches, epsilon_of_wrenches, force_closure_quality, lp_force_closure,
-    max_distance_from, Contact, ForceClosureParams, Wrench,
+    contact_wrenches, epsilon_of_wrenches, exclusion_certificate, force_closure_quality,
+    lp_force_closure, max_distance_from, screened_quality, Contact, ForceClosureParams,
+    ForceClosureScratch, Screened, Wrench, EXCLUSION_TOLERANCE,
 };
 use grasp::Error;
 use nalgebra::{Point3, Vector3, Vector6};
@@ -636,26 +637,29 @@ struct PeerEpsilon {
     wrenches: Vec<Wrench>,
 }
 
-/// Grasps taken from each shipped grasp-set file.
+/// Grasps of each shipped grasp-set file that also give sub-sets (without their first or last
+/// contact) for the LP comparison, and whose cones the peer also turns by half a step.
 const PER_FILE: usize = 12;
 /// Relative agreement of ε with the stored ε that most grasps meet ...
 const TIGHT: f64 = 1e-6;
-/// ... this share of them (93 % do: 101 of the 108) ...
+/// ... this share of them ...
 const TIGHT_SHARE: f64 = 0.9;
-/// ... and that every grasp meets. The rest differ by up to 2e-5 (9.8e-4 for one set where
-/// scipy's Qhull needs option Q12): contacts on flat faces give nearly coplanar wrenches, and
+/// ... and that every grasp meets: contacts on flat faces give nearly coplanar wrenches, and
 /// scipy's Qhull and the qhull crate's Qhull 2020.2 merge them into different facets.
 const LOOSE: f64 = 2e-3;
 
-/// ε from first principles on the shipped grasp sets: for `PER_FILE` grasps of each file in
-/// planner/grasps/ (evenly spaced through the file), `tests/peers/epsilon_from_contacts.py`
-/// builds the friction cones and wrenches with numpy from the header's μ, cone edges, centre and
-/// ρ and the grasp's stored contacts alone, following docs/force-closure.md, and computes ε with
-/// scipy's ConvexHull. It must equal the stored ε to a relative `TIGHT` for `TIGHT_SHARE` of
-/// the grasps and to `LOOSE` for all. The same contact sets
-/// without their first or their last contact give sets with and without force closure; on all
-/// of them the LP verdict (`lp_force_closure` on the peer's wrenches) must agree with the peer's
-/// ε > 0 (sets with 0 < ε < 1e-9 are not judged).
+/// ε from first principles on the shipped grasp sets: for **every** grasp of each file in
+/// planner/grasps/, `tests/peers/epsilon_from_contacts.py` builds the friction cones and
+/// wrenches with numpy from the header's μ, cone edges, centre and ρ and the grasp's scored
+/// contacts alone (`Grasp::scored_contacts`, what `planner grasps show --json` exports: the
+/// stored contacts without the repeats precompute drops before scoring), following
+/// docs/force-closure.md, and computes ε with scipy's ConvexHull. It must equal the stored ε to
+/// a relative `TIGHT` for `TIGHT_SHARE` of the grasps and to `LOOSE` for all, and scipy's Qhull
+/// must accept every one of them with its default options. For `PER_FILE` grasps per file
+/// (evenly spaced), the same contact sets without their first or their last contact give sets
+/// with and without force closure; on all of them the LP verdict (`lp_force_closure` on the
+/// peer's wrenches) must agree with the peer's ε > 0 (sets with 0 < ε < 1e-9 are not judged),
+/// and the hull-free screen (`exclusion_certificate`) must never exclude a set whose ε > 0.
 #[test]
 fn stored_epsilon_matches_first_principles() {
     let py = python();
@@ -690,6 +694,7 @@ fn stored_epsilon_matches_first_principles() {
     let (mut max_rel, mut max_wrench_diff, mut max_phase_rel) = (0.0f64, 0.0f64, 0.0f64);
     let mut tight = 0;
     let mut outliers = Vec::new();
+    let mut scratch = ForceClosureScratch::new();
     for file in &files {
         let set = grasp::GraspSet::read_from(file, None, None).unwrap();
         let h = &set.header;
@@ -700,25 +705,21 @@ fn stored_epsilon_matches_first_principles() {
         let picked: Vec<usize> = (0..n.min(PER_FILE))
             .map(|i| i * n / n.min(PER_FILE))
             .collect();
-        // (contacts, stored ε if a whole grasp)
-        let mut sets: Vec<(Vec<Contact>, Option<f64>)> = Vec::new();
+        // (contacts, stored ε if a whole grasp, whether the peer also turns its cones)
+        let mut sets: Vec<(Vec<Contact>, Option<f64>, bool)> = Vec::new();
         let mut grasp_of = Vec::new();
-        for &g in &picked {
-            let grasp = &set.grasps[g];
-            let contacts: Vec<Contact> = grasp
-                .contacts
-                .iter()
-                .map(|c| Contact::new(c.point, c.normal))
-                .collect();
-            sets.push((contacts.clone(), Some(grasp.epsilon)));
+        for (g, grasp) in set.grasps.iter().enumerate() {
+            let contacts = grasp.scored_contacts();
+            let is_picked = picked.contains(&g);
+            sets.push((contacts.clone(), Some(grasp.epsilon), is_picked));
             grasp_of.push(g);
             // Without its first contact, and without its last: sets with and without force
             // closure for the LP comparison.
-            if contacts.len() > 1 {
+            if is_picked && contacts.len() > 1 {
                 for drop in [0, contacts.len() - 1] {
                     let mut fewer = contacts.clone();
                     fewer.remove(drop);
-                    sets.push((fewer, None));
+                    sets.push((fewer, None, false));
                     grasp_of.push(g);
                 }
             }
@@ -732,8 +733,9 @@ fn stored_epsilon_matches_first_principles() {
             h.mu, h.cone_edges, com.x, com.y, com.z, h.torque_scale
         )
         .unwrap();
-        for (contacts, _) in &sets {
-            let mut line = contacts.len().to_string();
+        for (contacts, _, turn) in &sets {
+            // A leading "h": the peer also computes ε with the cones turned by half a step.
+            let mut line = format!("{}{}", if *turn { "h " } else { "" }, contacts.len());
             for c in contacts {
                 for v in c.point.coords.iter().chain(c.normal.iter()) {
                     line.push_str(&format!(" {v:?}"));
@@ -766,7 +768,7 @@ fn stored_epsilon_matches_first_principles() {
             })
             .collect();
         assert_eq!(peer_sets.len(), sets.len(), "{}", file.display());
-        for (k, ((contacts, stored), p)) in sets.iter().zip(&peer_sets).enumerate() {
+        for (k, ((contacts, stored, turned), p)) in sets.iter().zip(&peer_sets).enumerate() {
             let what = format!("{} set {k} ({} contacts)", file.display(), contacts.len());
             // Diagnostic: the peer's wrenches are ours (same convention, same order).
             let ours = contact_wrenches(contacts, &params).unwrap();
@@ -802,7 +804,26 @@ fn stored_epsilon_matches_first_principles() {
                         if p.q12 { ", scipy needed Q12" } else { "" }
                     ));
                 }
-                max_phase_rel = max_phase_rel.max((p.epsilon_half_step - stored).abs() / stored);
+                assert!(!p.q12, "{what}: scipy's Qhull refused the scored contacts");
+                if *turned {
+                    max_phase_rel =
+                        max_phase_rel.max((p.epsilon_half_step - stored).abs() / stored);
+                }
+                // The screen sees a force-closure set: it must not exclude it.
+                assert_eq!(
+                    exclusion_certificate(&ours, &mut scratch),
+                    None,
+                    "{what}: a stored grasp excluded by the screen"
+                );
+                continue;
+            }
+            if p.epsilon > 0.0 {
+                assert_eq!(
+                    exclusion_certificate(&ours, &mut scratch),
+                    None,
+                    "{what}: ε {} but excluded by the screen",
+                    p.epsilon
+                );
             }
             let lp = lp_force_closure(&p.wrenches).unwrap();
             if p.epsilon > 0.0 && p.epsilon < 1e-9 {
@@ -832,10 +853,88 @@ fn stored_epsilon_matches_first_principles() {
         100.0 * max_phase_rel
     );
     eprintln!("grasps beyond a relative {TIGHT:e}: {outliers:#?}");
-    assert!(full >= 9 * PER_FILE, "{full} grasps");
+    let stored_total: usize = files
+        .iter()
+        .map(|f| grasp::GraspSet::read_from(f, None, None).unwrap().len())
+        .sum();
+    assert_eq!(full, stored_total, "every stored grasp is checked");
     assert!(
         tight as f64 >= TIGHT_SHARE * full as f64,
         "only {tight} of {full} grasps within a relative {TIGHT:e}"
     );
     assert!(lp_yes >= 50 && lp_no >= 20, "yes {lp_yes}, no {lp_no}");
+}
+
+/// The hull-free screen on random contact sets: `screened_quality` gives bit for bit the ε of
+/// `force_closure_quality` (and its whole quality when it builds the hull), it excludes only
+/// sets with ε = 0, and it excludes most of them (else it would save nothing).
+#[test]
+fn screen_is_exact_on_random_sets() {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let mut scratch = ForceClosureScratch::new();
+    let (mut excluded, mut not_fc, mut fc) = (0, 0, 0);
+    for i in 0..400 {
+        let case = random_case(&mut rng);
+        let q = force_closure_quality(&case.contacts, &case.params).unwrap();
+        let s = screened_quality(&case.contacts, &case.params, &mut scratch).unwrap();
+        assert_eq!(s.epsilon().to_bits(), q.epsilon.to_bits(), "case {i}");
+        match s {
+            Screened::Excluded(support) => {
+                assert!(support <= EXCLUSION_TOLERANCE, "case {i}");
+                assert_eq!(q.epsilon, 0.0, "case {i}");
+                excluded += 1;
+            }
+            // A set the screen lets through gets the very hull `force_closure_quality` builds
+            // (an excluded one has no volume: nothing keeps a set without force closure).
+            Screened::Hull(h) => assert_eq!(h, q, "case {i}"),
+        }
+        if q.is_force_closure {
+            fc += 1;
+        } else {
+            not_fc += 1;
+        }
+    }
+    eprintln!("{fc} force closure, {not_fc} not, {excluded} of them excluded without a hull");
+    assert!(fc >= 30 && not_fc >= 30, "{fc} {not_fc}");
+    assert!(excluded * 10 >= not_fc * 9, "{excluded} of {not_fc}");
+}
+
+/// The screen's certificate on hand-made sets: a set on one side of a plane through the origin
+/// is excluded, the cross-polytope (ε = 1/√6) is not, and inputs it cannot use (too few,
+/// non-finite, centroid at the origin) are answered without a panic.
+#[test]
+fn exclusion_certificate_cases() {
+    let mut scratch = ForceClosureScratch::new();
+    // The cross-polytope: origin well inside, not excluded.
+    assert_eq!(exclusion_certificate(&cross_polytope(), &mut scratch), None);
+    // Shifted by +2 along x: every wrench has x ≥ 1, the origin is outside.
+    let shifted: Vec<Wrench> = cross_polytope().iter().map(|w| w + unit(0, 2.0)).collect();
+    let s = exclusion_certificate(&shifted, &mut scratch).expect("excluded");
+    // Any facet normal at the vertex the ray from the centroid hits (e.g. (−1, ±1, …)/√6)
+    // proves it; the origin is at least 1/√6 away from the hull along it.
+    assert!(s <= -1.0 / 6f64.sqrt() + 1e-9, "support {s}");
+    // Shifted by exactly 1: the origin is a vertex, on the boundary: excluded with support 0.
+    let touching: Vec<Wrench> = cross_polytope().iter().map(|w| w + unit(0, 1.0)).collect();
+    let s = exclusion_certificate(&touching, &mut scratch).expect("excluded");
+    assert!(s.abs() <= 1e-15, "support {s}");
+    // Fewer than 7 wrenches: flat, excluded without solving.
+    assert_eq!(
+        exclusion_certificate(&shifted[..6], &mut scratch),
+        Some(0.0)
+    );
+    // Non-finite: not excluded (epsilon_of_wrenches reports the error).
+    let mut bad = cross_polytope();
+    bad[3][2] = f64::NAN;
+    assert_eq!(exclusion_certificate(&bad, &mut scratch), None);
+    // Flat but many points (the face of a cube with parallel normals): excluded.
+    let params = cube_params(0.4);
+    let face: Vec<Contact> = [(0.5, 0.5), (-0.5, 0.5), (0.5, -0.5), (-0.5, -0.5)]
+        .iter()
+        .map(|&(x, y)| c([x, y, 1.0], [0.0, 0.0, 1.0]))
+        .collect();
+    let w = contact_wrenches(&face, &params).unwrap();
+    assert!(exclusion_certificate(&w, &mut scratch).is_some());
+    // The cube's six face centres with friction: force closure, not excluded.
+    let w = contact_wrenches(&cube_face_centres(), &params).unwrap();
+    assert_eq!(exclusion_certificate(&w, &mut scratch), None);
 }

@@ -202,3 +202,76 @@ fn the_shipped_grasp_sets_match_the_models() {
     }
     assert_eq!(n, 9);
 }
+
+/// The hull-free force-closure screen changes nothing: on a small HRP2 set, every contact set
+/// it excludes has ε = 0 by its hull too (`check_screen` builds those hulls), and the set is
+/// byte for byte the one computed with the check.
+#[test]
+fn the_screen_excludes_only_sets_without_force_closure() {
+    use grasp::precompute::{precompute_with_options, PrecomputeOptions};
+    let robot = robots::load_robot("hrp2").unwrap();
+    let object = robots::load_object("object2").unwrap();
+    let params = PrecomputeParams {
+        spacing: 0.04,
+        rolls: 4,
+        ..Default::default()
+    };
+    let check = PrecomputeOptions { check_screen: true };
+    let (checked, r) =
+        precompute_with_options(&robot, "right", &object, &params, &check, &|_, _| {}).unwrap();
+    let (plain, _) = precompute(&robot, "right", &object, &params, &|_, _| {}).unwrap();
+    assert_eq!(checked.to_bytes().unwrap(), plain.to_bytes().unwrap());
+    let s = r.stages;
+    assert_eq!(s.screen_disagreements, 0, "{r:?}");
+    assert!(s.excluded > 0 && r.force_closure > 0, "{r:?}");
+    assert_eq!(s.excluded + s.hulls + s.reused_hulls, r.placed, "{r:?}");
+}
+
+/// The screen against the hull on every candidate of the nine shipped sets, with the settings
+/// they were computed with (planner/planner.toml: 2 cm grids for the HRP2 hands, 1 cm for the
+/// Barrett hand): no excluded set has ε > 0, and each recomputed set is byte for byte the
+/// shipped file. Slow (it builds the hulls the screen skips, about a minute in release mode):
+/// `cargo test --release -p grasp --test grasp_policy -- --ignored`.
+#[test]
+#[ignore = "slow: builds every hull of the nine shipped sets"]
+fn the_screen_agrees_with_the_hull_on_the_shipped_sets() {
+    use grasp::precompute::{precompute_with_options, PrecomputeOptions};
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let check = PrecomputeOptions { check_screen: true };
+    for (robot_name, hand, spacing) in [
+        ("hrp2", "right", 0.02),
+        ("hrp2", "left", 0.02),
+        ("puma560_barrett", "barrett", 0.01),
+    ] {
+        let robot = robots::load_robot(robot_name).unwrap();
+        for object_name in ["object1", "object2", "object3"] {
+            let object = robots::load_object(object_name).unwrap();
+            let params = PrecomputeParams {
+                spacing,
+                ..Default::default()
+            };
+            let (set, r) =
+                precompute_with_options(&robot, hand, &object, &params, &check, &|_, _| {})
+                    .unwrap();
+            let shipped = root.join(format!(
+                "planner/grasps/{robot_name}_{hand}_{object_name}.grasps"
+            ));
+            eprintln!(
+                "{robot_name}/{hand} {object_name}: {} candidates, {} excluded, {} hulls, {} \
+                 reused, {} force closure, {} disagreements",
+                r.candidates,
+                r.stages.excluded,
+                r.stages.hulls,
+                r.stages.reused_hulls,
+                r.force_closure,
+                r.stages.screen_disagreements
+            );
+            assert_eq!(r.stages.screen_disagreements, 0, "{shipped:?}");
+            assert!(
+                set.to_bytes().unwrap() == std::fs::read(&shipped).unwrap(),
+                "{} differs from the recomputed set",
+                shipped.display()
+            );
+        }
+    }
+}

@@ -15,7 +15,9 @@ Convention (docs/force-closure.md, "The quality measure"):
   ε = 0 and no hull.
 
 Input (text file, argv[1]): first line "mu cone_edges cx cy cz rho"; then one line per contact
-set: "N px py pz nx ny nz ..." (N contacts, each point then outward normal).
+set: "[h] N px py pz nx ny nz ..." (N contacts, each point then outward normal; with the
+leading "h", epsilon_half_step is computed too, else it is reported as nan: it is a
+diagnostic, and computing it for every set would double the run).
 Output (stdout): one line per set: "epsilon hull_dim epsilon_half_step q12 w..." where q12 is 1
 when the hull needed Qhull option Q12 (see epsilon()), else 0, w are the
 set's wrenches, 6 numbers each, in order (contact by contact, edge j = 0..k−1), and
@@ -88,7 +90,11 @@ def main():
     for line in lines[1:]:
         if not line.strip():
             continue
-        v = [float(x) for x in line.split()]
+        tokens = line.split()
+        turn = tokens[0] == "h"
+        if turn:
+            tokens = tokens[1:]
+        v = [float(x) for x in tokens]
         m = int(v[0])
         a = np.array(v[1:]).reshape(m, 6)
         contacts = [(row[:3], row[3:]) for row in a]
@@ -97,10 +103,12 @@ def main():
         eps, dim = epsilon(w)
         retried = RETRIED - before
         support = SUPPORT
-        try:
-            eps_half, _ = epsilon(wrenches(contacts, mu, k, c, rho, phase=np.pi / k))
-        except QhullError:  # the turned cones are only reported; Qhull may refuse them
-            eps_half = float("nan")
+        eps_half = float("nan")
+        if turn:
+            try:
+                eps_half, _ = epsilon(wrenches(contacts, mu, k, c, rho, phase=np.pi / k))
+            except QhullError:  # the turned cones are only reported; Qhull may refuse them
+                pass
         out.append(
             " ".join(
                 [repr(eps), str(dim), repr(eps_half), str(retried), repr(support)]

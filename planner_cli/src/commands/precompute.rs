@@ -83,6 +83,24 @@ pub fn precompute_command(
         report.seconds,
         report.candidates as f64 / report.seconds.max(1e-9)
     );
+    // The stages go to stderr: stdout is the one summary line scripts/grasp-sets parses.
+    let s = &report.stages;
+    eprintln!(
+        "{}: {:.0} candidates/s, {:.2} s; stages (thread seconds summed over the workers): \
+         setup {:.3} (wall), policy {:.3}, force-closure screen {:.3} ({} sets excluded without \
+         a hull), hull and epsilon {:.3} ({} hulls, {} repeated sets reused), grasps {:.3}",
+        out.display(),
+        report.candidates as f64 / report.seconds.max(1e-9),
+        report.seconds,
+        s.setup,
+        s.policy,
+        s.screen,
+        s.excluded,
+        s.hull,
+        s.hulls,
+        s.reused_hulls,
+        s.collect
+    );
     Ok(())
 }
 
