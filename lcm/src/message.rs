@@ -18,34 +18,100 @@ pub trait Message: Sized {
     /// Reads a body (no fingerprint).
     fn decode_body(dec: &mut Decoder<'_>) -> Result<Self>;
 
-    /// Encodes a whole message: fingerprint, then body.
-    fn encode(&self) -> Result<Vec<u8>> {
-        let mut enc = Encoder::with_capacity(8 + Self::MIN_ENCODED_SIZE);
+    /// The number of bytes [`Message::encode_body`] writes for this value, which encoding
+    /// reserves up front so that it allocates once.
+    ///
+    /// The generated types compute it exactly (for a value that encodes: one whose arrays
+    /// have the lengths their size members give). This default, for implementations that do
+    /// not, is [`Message::MIN_ENCODED_SIZE`]: a lower bound, still correct as a capacity hint.
+    fn encoded_body_size(&self) -> usize {
+        Self::MIN_ENCODED_SIZE
+    }
+
+    /// The number of bytes [`Message::encode`] gives: the fingerprint and the body.
+    fn encoded_size(&self) -> usize {
+        8 + self.encoded_body_size()
+    }
+
+    /// Encodes a whole message (fingerprint, then body) into `buf`, replacing what it held.
+    ///
+    /// `buf`'s capacity is kept, so that a publisher reusing one buffer allocates nothing once
+    /// it is large enough. On error `buf` is left empty (never holding a partial message).
+    fn encode_into(&self, buf: &mut Vec<u8>) -> Result<()> {
+        buf.clear();
+        // The encoder owns its vector; moving `buf`'s in and out again keeps its capacity.
+        let mut enc = Encoder::from_vec(std::mem::take(buf));
+        enc.reserve(self.encoded_size());
         enc.write_u64(Self::FINGERPRINT);
-        self.encode_body(&mut enc)?;
-        Ok(enc.into_bytes())
+        let written = self.encode_body(&mut enc);
+        *buf = enc.into_bytes();
+        if written.is_err() {
+            buf.clear();
+        }
+        written
+    }
+
+    /// Encodes a whole message: fingerprint, then body, in one allocation of the exact size.
+    fn encode(&self) -> Result<Vec<u8>> {
+        let mut buf = Vec::new();
+        self.encode_into(&mut buf)?;
+        Ok(buf)
     }
 
     /// Decodes a whole message, checking the fingerprint and that nothing is left over.
     fn decode(data: &[u8]) -> Result<Self> {
         let mut dec = Decoder::new(data);
-        let found = dec.read_u64()?;
-        if found != Self::FINGERPRINT {
-            return Err(Error::WrongFingerprint {
-                type_name: Self::TYPE_NAME,
-                expected: Self::FINGERPRINT,
-                found,
-            });
-        }
+        check_fingerprint::<Self>(&mut dec)?;
         let msg = Self::decode_body(&mut dec)?;
-        if dec.remaining() != 0 {
-            return Err(Error::TrailingBytes {
-                type_name: Self::TYPE_NAME,
-                extra: dec.remaining(),
-            });
-        }
+        check_end::<Self>(&dec)?;
         Ok(msg)
     }
+
+    /// Reads a body (no fingerprint) into `self`, reusing the strings and vectors it holds.
+    ///
+    /// The generated types decode in place; this default, for implementations that do not,
+    /// decodes a new value. On error `self` holds a mix of old and new values (each of them a
+    /// valid value of its field, but the whole not a message that was sent).
+    fn decode_body_into(&mut self, dec: &mut Decoder<'_>) -> Result<()> {
+        *self = Self::decode_body(dec)?;
+        Ok(())
+    }
+
+    /// Decodes a whole message into `self`, with the checks of [`Message::decode`], reusing
+    /// the strings and vectors `self` holds: a subscriber that decodes every message into the
+    /// same value allocates nothing once its strings and arrays are long enough.
+    ///
+    /// On error `self` is not a message that was sent (see [`Message::decode_body_into`]).
+    fn decode_into(&mut self, data: &[u8]) -> Result<()> {
+        let mut dec = Decoder::new(data);
+        check_fingerprint::<Self>(&mut dec)?;
+        self.decode_body_into(&mut dec)?;
+        check_end::<Self>(&dec)
+    }
+}
+
+/// Reads the fingerprint that starts a message of type `M`, and checks it.
+fn check_fingerprint<M: Message>(dec: &mut Decoder<'_>) -> Result<()> {
+    let found = dec.read_u64()?;
+    if found != M::FINGERPRINT {
+        return Err(Error::WrongFingerprint {
+            type_name: M::TYPE_NAME,
+            expected: M::FINGERPRINT,
+            found,
+        });
+    }
+    Ok(())
+}
+
+/// Checks that a message of type `M` took all of its bytes.
+fn check_end<M: Message>(dec: &Decoder<'_>) -> Result<()> {
+    if dec.remaining() != 0 {
+        return Err(Error::TrailingBytes {
+            type_name: M::TYPE_NAME,
+            extra: dec.remaining(),
+        });
+    }
+    Ok(())
 }
 
 /// The fingerprint at the start of an encoded message, if it has eight bytes.

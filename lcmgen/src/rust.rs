@@ -1,12 +1,16 @@
 //! Emits Rust for a [`TypeSet`]: one module per LCM package, a struct per LCM struct, a
 //! newtype per enum, and a registry of every type.
 //!
-//! The generated code implements `lcm::Message` (encode, decode, fingerprint), serde's
-//! `Serialize`/`Deserialize` with every field under its `.lcm` name, and
-//! `lcm::schema::Described` (members, dimensions and constants, for tools). Scalars map to Rust
-//! primitives (`byte` is `u8`, `boolean` is `bool`), constant-size dimensions of at most 32
-//! to arrays, all others to `Vec`. A struct's name loses its `_t` suffix and becomes
-//! UpperCamelCase (`mocap_scene_t` is `MocapScene`); members and constants keep their names.
+//! The generated code implements `lcm::Message` (encode, decode, fingerprint, the exact
+//! encoded size that encoding reserves up front, and decoding into an existing value, reusing
+//! its strings and vectors), serde's `Serialize`/`Deserialize` with every field under its
+//! `.lcm` name, and `lcm::schema::Described` (members, dimensions and constants, for tools).
+//! Scalars map to Rust primitives (`byte` is `u8`, `boolean` is `bool`), constant-size
+//! dimensions of at most 32 to arrays, all others to `Vec`. Arrays of fixed-size primitives
+//! are read and written in bulk (one bounds check per array), and constant-size arrays are
+//! decoded in place, with no temporary vector. A struct's name loses its `_t` suffix and
+//! becomes UpperCamelCase (`mocap_scene_t` is `MocapScene`); members and constants keep
+//! their names.
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -87,6 +91,12 @@ fn module_path(package: &str) -> Vec<String> {
         .collect()
 }
 
+/// The expression for a size member already decoded: `self.<ident>` (the decoders fill
+/// `self` member by member, and LCM declares a size member before its arrays).
+fn size_ref(name: &str) -> String {
+    format!("self.{}", rust_ident(name).0)
+}
+
 struct Emitter<'a> {
     set: &'a TypeSet,
     opts: &'a Options,
@@ -134,6 +144,80 @@ impl<'a> Emitter<'a> {
                 format!("[{}; {n}]", self.member_type(ty, rest))
             }
             Some((_, rest)) => format!("::std::vec::Vec<{}>", self.member_type(ty, rest)),
+        }
+    }
+
+    /// The Rust type of `ty` if it is a primitive of fixed size on the wire (every primitive
+    /// but `string`): arrays of those are read and written in bulk.
+    fn scalar(&self, ty: &TypeRef) -> Option<&'static str> {
+        match ty {
+            TypeRef::Primitive(Primitive::String) | TypeRef::Named(_) => None,
+            TypeRef::Primitive(p) => Some(match p {
+                Primitive::Int8 => "i8",
+                Primitive::Int16 => "i16",
+                Primitive::Int32 => "i32",
+                Primitive::Int64 => "i64",
+                Primitive::Byte => "u8",
+                Primitive::Float => "f32",
+                Primitive::Double => "f64",
+                Primitive::Boolean => "bool",
+                Primitive::String => unreachable!("matched above"),
+            }),
+        }
+    }
+
+    /// Whether `ty` names a struct (which has `Default` and decodes in place).
+    fn is_struct(&self, ty: &TypeRef) -> bool {
+        matches!(ty, TypeRef::Named(n) if matches!(self.set.get(n), Some(TypeDef::Struct(_))))
+    }
+
+    /// The encoded size of every value of `ty` with the given remaining dimensions, if they
+    /// all have the same (no string and no variable-length array anywhere inside).
+    ///
+    /// The recursion into member types ends: it follows only constant dimensions, and
+    /// `TypeSet` refuses a type that contains itself through those.
+    fn fixed_size(&self, ty: &TypeRef, dims: &[Dimension]) -> Option<usize> {
+        let mut count = 1usize;
+        for d in dims {
+            match d {
+                Dimension::Const(k) => count = count.checked_mul(*k)?,
+                Dimension::Var(_) => return None,
+            }
+        }
+        let one = match ty {
+            TypeRef::Primitive(Primitive::String) => return None,
+            TypeRef::Primitive(p) => p.min_encoded_size(),
+            TypeRef::Named(n) => match self.set.get(n).expect("checked by TypeSet") {
+                TypeDef::Enum(_) => 4,
+                TypeDef::Struct(s) => s.members.iter().try_fold(0usize, |sum, m| {
+                    sum.checked_add(self.fixed_size(&m.ty, &m.dims)?)
+                })?,
+            },
+        };
+        count.checked_mul(one)
+    }
+
+    /// An expression for the encoded size of `var` (a reference to a value of `m`'s type
+    /// with the given remaining dimensions), at nesting `depth`.
+    fn size_expr(&self, m: &Member, dims: &[Dimension], var: &str, depth: usize) -> String {
+        if let Some(k) = self.fixed_size(&m.ty, dims) {
+            return k.to_string();
+        }
+        match dims.split_first() {
+            None => match &m.ty {
+                TypeRef::Primitive(_) => format!("::lcm::codec::string_size({var})"),
+                TypeRef::Named(_) => format!("::lcm::Message::encoded_body_size({var})"),
+            },
+            Some((_, rest)) => {
+                if let Some(k) = self.fixed_size(&m.ty, rest) {
+                    return format!("{var}.len() * {k}");
+                }
+                let inner = format!("v{depth}");
+                format!(
+                    "{var}.iter().map(|{inner}| {}).sum::<usize>()",
+                    self.size_expr(m, rest, &inner, depth + 1)
+                )
+            }
         }
     }
 
@@ -207,6 +291,10 @@ impl<'a> Emitter<'a> {
                     }
                     Dimension::Const(_) => {}
                 }
+                if let (true, Some(t)) = (rest.is_empty(), self.scalar(&m.ty)) {
+                    let _ = writeln!(out, "{ind}enc.write_scalars::<{t}>(&{var}[..]);");
+                    return;
+                }
                 let inner = format!("v{depth}");
                 let _ = writeln!(out, "{ind}for {inner} in {var}.iter() {{");
                 self.encode_value(out, m, rest, &inner, depth + 1);
@@ -215,6 +303,8 @@ impl<'a> Emitter<'a> {
         }
     }
 
+    /// An expression decoding a new value of `m`'s type with the given remaining dimensions
+    /// (inside `decode_body_into`, where the size members are in `self`).
     fn decode_value(&self, m: &Member, dims: &[Dimension]) -> String {
         let field = &m.name;
         match dims.split_first() {
@@ -239,21 +329,110 @@ impl<'a> Emitter<'a> {
             },
             Some((d, rest)) => {
                 let min = self.min_size(&m.ty, rest);
-                let len = match d {
-                    Dimension::Var(s) => format!("dec.array_len({field:?}, f_{s} as i64, {min})?"),
+                if let (true, Some(t)) = (rest.is_empty(), self.scalar(&m.ty)) {
+                    // One bounds check for the whole array, whose errors are those of
+                    // `array_len` and `fixed_len` (which `read_scalar_*` repeats).
+                    return match d {
+                        Dimension::Var(s) => format!(
+                            "{{ let n = dec.array_len({field:?}, {} as i64, {min})?; dec.read_scalar_vec::<{t}>(n)? }}",
+                            size_ref(s)
+                        ),
+                        Dimension::Const(n) if *n <= MAX_RUST_ARRAY => {
+                            format!("dec.read_scalar_array::<{t}, {n}>()?")
+                        }
+                        Dimension::Const(n) => format!("dec.read_scalar_vec::<{t}>({n})?"),
+                    };
+                }
+                let inner = self.decode_value(m, rest);
+                match d {
+                    Dimension::Const(n) if *n <= MAX_RUST_ARRAY => {
+                        // Filled in place: defaults first (empty strings and vectors allocate
+                        // nothing), each overwritten as decoded, so no temporary vector.
+                        format!(
+                            "{{ dec.fixed_len({n}, {min})?; let mut a: {} = {}; for x in a.iter_mut() {{ *x = {inner}; }} a }}",
+                            self.member_type(&m.ty, dims),
+                            self.default_expr(dims)
+                        )
+                    }
+                    _ => {
+                        let len = match d {
+                            Dimension::Var(s) => {
+                                format!("dec.array_len({field:?}, {} as i64, {min})?", size_ref(s))
+                            }
+                            Dimension::Const(n) => format!("dec.fixed_len({n}, {min})?"),
+                        };
+                        format!(
+                            "{{ let n = {len}; let mut a = dec.vec_for(n, {min}); for _ in 0..n {{ a.push({inner}); }} a }}"
+                        )
+                    }
+                }
+            }
+        }
+    }
+
+    /// The statements of `decode_body_into` that decode member `m` into `self.<ident>`,
+    /// reusing the strings and vectors it holds: in place for scalars, strings, nested
+    /// structs and one-dimensional arrays of them; other arrays are decoded afresh.
+    fn decode_into_member(&self, m: &Member) -> String {
+        let field = &m.name;
+        let (ident, _) = rust_ident(&m.name);
+        let target = format!("self.{ident}");
+        // Decodes one element into `x` (a `&mut` to it), for strings and named types.
+        let into = |x: &str| match &m.ty {
+            TypeRef::Primitive(Primitive::String) => {
+                format!("dec.read_string_into({x}, {field:?})?;")
+            }
+            _ => format!("::lcm::Message::decode_body_into({x}, dec)?;"),
+        };
+        match (m.dims.as_slice(), self.scalar(&m.ty)) {
+            ([], Some(_)) => format!("{target} = {};", self.decode_value(m, &m.dims)),
+            ([Dimension::Const(n)], Some(_)) if *n <= MAX_RUST_ARRAY => {
+                format!("{target} = {};", self.decode_value(m, &m.dims))
+            }
+            ([], None) => into(&format!("&mut {target}")),
+            ([d], Some(t)) => {
+                let min = self.min_size(&m.ty, &[]);
+                let n = match d {
+                    Dimension::Var(s) => {
+                        format!("dec.array_len({field:?}, {} as i64, {min})?", size_ref(s))
+                    }
+                    Dimension::Const(n) => n.to_string(),
+                };
+                format!("{{ let n = {n}; dec.read_scalar_vec_into::<{t}>(&mut {target}, n)?; }}")
+            }
+            ([d], None) => {
+                let min = self.min_size(&m.ty, &[]);
+                let n = match d {
+                    Dimension::Var(s) => {
+                        format!("dec.array_len({field:?}, {} as i64, {min})?", size_ref(s))
+                    }
                     Dimension::Const(n) => format!("dec.fixed_len({n}, {min})?"),
                 };
-                let inner = self.decode_value(m, rest);
-                let wrap = match d {
-                    Dimension::Const(n) if *n <= MAX_RUST_ARRAY => {
-                        format!("::lcm::codec::into_array::<_, {n}>(a)")
-                    }
-                    _ => "a".to_string(),
+                if matches!(d, Dimension::Const(n) if *n <= MAX_RUST_ARRAY) {
+                    return format!(
+                        "{{ {n}; for x in {target}.iter_mut() {{ {} }} }}",
+                        into("x")
+                    );
+                }
+                // The elements already there are decoded into; the rest are pushed, a struct
+                // as its default decoded into in place (returning it by value and moving it
+                // into the vector costs more than decoding it). `reserve_for` bounds the
+                // capacity by the bytes left, so a length on the wire never sizes an
+                // allocation unchecked.
+                let push = if self.is_struct(&m.ty) {
+                    format!(
+                        "a.push(::core::default::Default::default()); if let Some(x) = a.last_mut() {{ {} }}",
+                        into("x")
+                    )
+                } else {
+                    format!("a.push({});", self.decode_value(m, &[]))
                 };
                 format!(
-                    "{{ let n = {len}; let mut a = dec.vec_for(n, {min}); for _ in 0..n {{ a.push({inner}); }} {wrap} }}"
+                    "{{ let n = {n}; let a = &mut {target}; a.truncate(n); dec.reserve_for(a, n, {min}); for x in a.iter_mut() {{ {} }} while a.len() < n {{ {push} }} }}",
+                    into("x"),
                 )
             }
+            _ => format!("{target} = {};", self.decode_value(m, &m.dims)),
         }
     }
 
@@ -337,6 +516,31 @@ impl<'a> Emitter<'a> {
         let _ = writeln!(out, "    const TYPE_NAME: &'static str = {full:?};");
         let _ = writeln!(out, "    const FINGERPRINT: u64 = {fp:#018x};");
         let _ = writeln!(out, "    const MIN_ENCODED_SIZE: usize = {min};");
+        // The exact size: the fixed-size members summed here, the others added at run time.
+        let fixed: usize = s
+            .members
+            .iter()
+            .filter_map(|m| self.fixed_size(&m.ty, &m.dims))
+            .sum();
+        let var: Vec<&Member> = s
+            .members
+            .iter()
+            .filter(|m| self.fixed_size(&m.ty, &m.dims).is_none())
+            .collect();
+        let _ = writeln!(
+            out,
+            "    #[inline]\n    fn encoded_body_size(&self) -> usize {{"
+        );
+        let _ = writeln!(out, "        {fixed}");
+        for m in var {
+            let (ident, _) = rust_ident(&m.name);
+            let _ = writeln!(
+                out,
+                "            + {{ let v = &self.{ident}; {} }}",
+                self.size_expr(m, &m.dims, "v", 0)
+            );
+        }
+        out.push_str("    }\n");
         let enc_name = if s.members.is_empty() { "_enc" } else { "enc" };
         let _ = writeln!(out, "    fn encode_body(&self, {enc_name}: &mut ::lcm::codec::Encoder) -> ::lcm::Result<()> {{");
         for m in &s.members {
@@ -346,22 +550,23 @@ impl<'a> Emitter<'a> {
             out.push_str("        }\n");
         }
         out.push_str("        Ok(())\n    }\n");
+        // A new value is its default decoded into in place: each member is written once,
+        // where it stays, instead of being returned up through every level by value. (The
+        // default allocates only constant-size arrays longer than 32, sized by the `.lcm`
+        // file, never by the wire.)
+        out.push_str(
+            "    fn decode_body(dec: &mut ::lcm::codec::Decoder<'_>) -> ::lcm::Result<Self> {\n",
+        );
+        out.push_str("        let mut v = <Self as ::core::default::Default>::default();\n");
+        out.push_str(
+            "        ::lcm::Message::decode_body_into(&mut v, dec)?;\n        Ok(v)\n    }\n",
+        );
         let dec_name = if s.members.is_empty() { "_dec" } else { "dec" };
-        let _ = writeln!(out, "    fn decode_body({dec_name}: &mut ::lcm::codec::Decoder<'_>) -> ::lcm::Result<Self> {{");
+        let _ = writeln!(out, "    fn decode_body_into(&mut self, {dec_name}: &mut ::lcm::codec::Decoder<'_>) -> ::lcm::Result<()> {{");
         for m in &s.members {
-            let _ = writeln!(
-                out,
-                "        let f_{} = {};",
-                m.name,
-                self.decode_value(m, &m.dims)
-            );
+            let _ = writeln!(out, "        {}", self.decode_into_member(m));
         }
-        out.push_str("        Ok(Self {\n");
-        for m in &s.members {
-            let (ident, _) = rust_ident(&m.name);
-            let _ = writeln!(out, "            {ident}: f_{},", m.name);
-        }
-        out.push_str("        })\n    }\n}\n\n");
+        out.push_str("        Ok(())\n    }\n}\n\n");
         self.emit_struct_schema(out, s, full, &name)?;
         Ok(())
     }
@@ -478,6 +683,7 @@ impl<'a> Emitter<'a> {
         let _ = writeln!(out, "    const TYPE_NAME: &'static str = {full:?};");
         let _ = writeln!(out, "    const FINGERPRINT: u64 = {fp:#018x};");
         out.push_str("    const MIN_ENCODED_SIZE: usize = 4;\n");
+        out.push_str("    #[inline]\n    fn encoded_body_size(&self) -> usize { 4 }\n");
         out.push_str("    fn encode_body(&self, enc: &mut ::lcm::codec::Encoder) -> ::lcm::Result<()> { enc.write_i32(self.0); Ok(()) }\n");
         let _ = writeln!(
             out,
