@@ -239,3 +239,50 @@ fn with_contacts_a_finger_closing_next_to_a_wall_lowers_g_e() {
         ClearanceAt::Target
     );
 }
+
+/// The map casts each point's rays only against the bodies its cone can reach; the values must
+/// be the same, to the bit, as casting every ray against the whole environment (its bounding
+/// volume hierarchy), on every shipped scene and target.
+#[test]
+fn the_culled_distance_map_equals_casting_against_the_whole_environment() {
+    let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let params = DistanceMapParams::default();
+    let mut compared = 0;
+    let mut entries: Vec<_> = std::fs::read_dir(&scenes)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for path in entries {
+        let scene = scene::Scene::read(&path).unwrap();
+        for body in scene
+            .bodies
+            .iter()
+            .filter(|b| b.kind == scene::BodyKind::TargetObject)
+        {
+            let ps = scene::PlanningScene::new(&scene, &body.name).unwrap();
+            let map = compute(&ps.target, &ps.target_pose, &ps.obstacles, &params).unwrap();
+            for ((p, n), d) in map.points.iter().zip(&map.normals).zip(&map.distances) {
+                let n = ps.target_pose.rotation * n;
+                let origin = ps.target_pose * p + n * 1e-9;
+                let mut best = params.max_distance;
+                for dir in
+                    planner::distance_map::cone_directions(&n, params.half_angle, params.rays)
+                {
+                    if let Some(hit) = ps.obstacles.cast_ray(&origin, &dir, best) {
+                        best = best.min(hit.distance);
+                    }
+                }
+                assert_eq!(
+                    d.to_bits(),
+                    best.max(0.0).to_bits(),
+                    "{} {}: {p}: {d} against {best}",
+                    path.display(),
+                    body.name
+                );
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 1000, "{compared} points compared");
+}
