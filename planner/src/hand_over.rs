@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
-use robots::{Pose, Robot};
+use robots::{IkMode, Pose, Robot};
 
 use crate::motion::{
     chain_dofs, connect, end_of, moved, palm_ik, pick_dofs, pregrasp_palm, straight, with_dofs,
@@ -90,6 +90,24 @@ pub(crate) fn hand_over_poses(scene: &PlanningScene, point: &nalgebra::Point3<f6
         }
     }
     out
+}
+
+/// Whether the giving arm reaches `palm` from `near` at all (collisions not checked), by IK
+/// with validation's restarts stopping at the first solution: a cheap test before the plan's
+/// IK with all its restarts ([`palm_ik`]), whose first starts are the same.
+fn reaches(
+    problem: &GraspProblem,
+    palm: &Pose,
+    near: &[f64],
+    params: &PlannerParams,
+) -> Result<()> {
+    let mut opts = params.validation.ik.clone();
+    opts.mode = IkMode::First;
+    problem
+        .robot
+        .ik_palm_on(&problem.hand, &problem.chain, palm, near, &opts)
+        .map(|_| ())
+        .map_err(|e| Error::Unreachable(format!("the hand-over pose: {e}")))
 }
 
 /// How well a grasp's approach at `object_pose` points along `towards` (1: exactly).
@@ -412,6 +430,13 @@ impl HandOverAttempt<'_, '_> {
         for object_pose in &poses {
             let mut tries_here = 0;
             let palm = object_pose * giver_grip.grasp.hand_pose;
+            // Most hand-over poses are out of the giving arm's reach, which the full IK below
+            // tells only after every one of its restarts: a pose that validation's few
+            // restarts (the same first starts) do not reach at all is taken as out of reach.
+            if let Err(e) = reaches(problem, &palm, &lifted.q, params) {
+                unreached = Some(e);
+                continue;
+            }
             let q_meet = match palm_ik(
                 problem,
                 &carry_world,

@@ -2,10 +2,12 @@
 //! ([`crate::rrt`]), straight palm moves by IK, timing within the joints' velocity and
 //! acceleration limits, the pre-grasp palm, and the plan's steps as they are built.
 
+use std::cell::RefCell;
+
 use nalgebra::{Translation3, Vector3};
 use robots::{IkMode, IkOptions, Pose, Robot};
 
-use crate::collision_world::CollisionWorld;
+use crate::collision_world::{CheckCache, CollisionWorld};
 use crate::params::{MotionParams, PlannerParams};
 use crate::rrt::{self, JointBounds, RrtParams};
 use crate::validation::{GraspProblem, ValidGrasp};
@@ -58,6 +60,26 @@ pub(crate) fn moved(pose: &Pose, by: Vector3<f64>) -> Pose {
     Translation3::from(by) * pose
 }
 
+/// The collision predicate of a motion of `dofs` from `from`: whether `from` with those joints
+/// set to the values given is free ([`with_dofs`] into one buffer, which every call overwrites
+/// at the same joints, instead of a new configuration per check), the links that the joints
+/// do not move placed once ([`CollisionWorld::is_free_cached`]).
+fn free_on<'w>(
+    world: &'w CollisionWorld,
+    from: &[f64],
+    dofs: &'w [usize],
+) -> impl Fn(&[f64]) -> bool + 'w {
+    let state = RefCell::new((from.to_vec(), CheckCache::default()));
+    move |x: &[f64]| {
+        let mut state = state.borrow_mut();
+        let (q, cache) = &mut *state;
+        for (&d, &v) in dofs.iter().zip(x) {
+            q[d] = v;
+        }
+        world.is_free_cached(q, cache)
+    }
+}
+
 /// RRT-Connect between two full configurations, moving only `dofs`.
 pub(crate) fn connect(
     world: &CollisionWorld,
@@ -66,7 +88,7 @@ pub(crate) fn connect(
     to: &[f64],
     params: &RrtParams,
 ) -> Result<(Motion, usize)> {
-    let free = |x: &[f64]| world.is_free(&with_dofs(from, dofs, x));
+    let free = free_on(world, from, dofs);
     let (a, b) = (pick_dofs(from, dofs), pick_dofs(to, dofs));
     let joint_bounds = bounds(world.robot, dofs);
     // Search with edges checked four times coarser, then check the smoothed path at the full
@@ -125,7 +147,7 @@ pub(crate) fn straight(
     what: &str,
     params: &RrtParams,
 ) -> Result<Motion> {
-    let free = |x: &[f64]| world.is_free(&with_dofs(from, dofs, x));
+    let free = free_on(world, from, dofs);
     let (a, b) = (pick_dofs(from, dofs), pick_dofs(to, dofs));
     if !rrt::edge_is_free(&a, &b, params.edge_resolution, &free) {
         // Name the first collision along the motion.

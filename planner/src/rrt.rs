@@ -188,14 +188,32 @@ pub fn edge_is_free(
     }
     let segments = (span / resolution).ceil().max(1.0) as usize;
     let mut q = vec![0.0; a.len()];
-    for i in 1..segments {
-        let t = i as f64 / segments as f64;
-        for ((qj, &aj), &bj) in q.iter_mut().zip(a).zip(b) {
-            *qj = aj + (bj - aj) * t;
+    // The same configurations a + (b − a)·i/segments, visited coarse to fine (every
+    // `stride`-th, halving the stride) instead of from one end: a colliding edge mostly
+    // collides over a stretch away from its free endpoints, which the coarse points find
+    // after a few checks. The answer is the same; only a rejection comes sooner.
+    let mut stride = 1;
+    while stride * 2 < segments {
+        stride *= 2;
+    }
+    let mut first_level = true;
+    while stride >= 1 {
+        let mut i = stride;
+        while i < segments {
+            // Below the first level, the even multiples of the stride were checked already.
+            if first_level || (i / stride) % 2 == 1 {
+                let t = i as f64 / segments as f64;
+                for ((qj, &aj), &bj) in q.iter_mut().zip(a).zip(b) {
+                    *qj = aj + (bj - aj) * t;
+                }
+                if !is_free(&q) {
+                    return false;
+                }
+            }
+            i += stride;
         }
-        if !is_free(&q) {
-            return false;
-        }
+        first_level = false;
+        stride /= 2;
     }
     true
 }

@@ -364,34 +364,80 @@ impl Environment {
 
     /// Indices of bodies (except those in `ignore`) that intersect `shape` at `pose`.
     pub fn intersecting(&self, shape: &SharedShape, pose: &Pose, ignore: &[usize]) -> Vec<usize> {
-        let aabb = shape.compute_aabb(pose);
+        self.intersecting_in(shape, pose, &shape.compute_aabb(pose), ignore)
+    }
+
+    /// [`Environment::intersecting`] for a caller that already has the world AABB `aabb` of
+    /// `shape` at `pose` (a link's, from [`CollisionModel::link_aabbs`]).
+    pub fn intersecting_in(
+        &self,
+        shape: &SharedShape,
+        pose: &Pose,
+        aabb: &Aabb,
+        ignore: &[usize],
+    ) -> Vec<usize> {
         let mut out: Vec<usize> = self
             .bvh
-            .intersect_aabb(&aabb)
+            .intersect_aabb(aabb)
             .map(|i| i as usize)
-            .filter(|i| !ignore.contains(i))
-            .filter(|&i| {
-                let b = &self.bodies[i];
-                query::intersection_test(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
-                    .unwrap_or(false)
-            })
+            .filter(|&i| !ignore.contains(&i) && self.body_intersects(i, shape, pose))
             .collect();
         out.sort_unstable();
         out
     }
 
+    /// The lowest-numbered body not in `ignore` that `shape` at `pose` intersects (the first of
+    /// [`Environment::intersecting_in`], without building the list); `aabb` is the world AABB
+    /// of `shape` at `pose`.
+    pub fn first_intersecting_in(
+        &self,
+        shape: &SharedShape,
+        pose: &Pose,
+        aabb: &Aabb,
+        ignore: &[usize],
+    ) -> Option<usize> {
+        self.bvh
+            .intersect_aabb(aabb)
+            .map(|i| i as usize)
+            .filter(|&i| !ignore.contains(&i) && self.body_intersects(i, shape, pose))
+            .min()
+    }
+
     /// True when `shape` at `pose` intersects any body not in `ignore`.
     pub fn collides(&self, shape: &SharedShape, pose: &Pose, ignore: &[usize]) -> bool {
-        let aabb = shape.compute_aabb(pose);
-        let hit = self.bvh.intersect_aabb(&aabb).any(|i| {
-            let i = i as usize;
-            !ignore.contains(&i) && {
-                let b = &self.bodies[i];
-                query::intersection_test(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
-                    .unwrap_or(false)
-            }
-        });
+        self.collides_in(shape, pose, &shape.compute_aabb(pose), ignore)
+    }
+
+    /// [`Environment::collides`] for a caller that already has the world AABB `aabb` of
+    /// `shape` at `pose`; it stops at the first body hit, whichever that is.
+    pub fn collides_in(
+        &self,
+        shape: &SharedShape,
+        pose: &Pose,
+        aabb: &Aabb,
+        ignore: &[usize],
+    ) -> bool {
+        let hit = self
+            .bvh
+            .intersect_aabb(aabb)
+            .map(|i| i as usize)
+            .any(|i| !ignore.contains(&i) && self.body_intersects(i, shape, pose));
         hit
+    }
+
+    /// The narrow phase of body `i` against `shape` at `pose` (a failed query is no hit, as
+    /// [`Environment::intersecting`] has always counted it).
+    fn body_intersects(&self, i: usize, shape: &SharedShape, pose: &Pose) -> bool {
+        let b = &self.bodies[i];
+        query::intersection_test(pose, shape.as_ref(), &b.pose, b.shape.as_ref()).unwrap_or(false)
+    }
+
+    /// Whether body `i` is closer than `margin` (> 0) to `shape` at `pose`; a failed query
+    /// counts as too close, for a clearance is a safety margin.
+    fn body_within(&self, i: usize, shape: &SharedShape, pose: &Pose, margin: f64) -> bool {
+        let b = &self.bodies[i];
+        query::distance(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
+            .map_or(true, |d| d < margin)
     }
 
     /// The lowest-numbered body not in `ignore` that `shape` at `pose` comes closer to than
@@ -409,20 +455,36 @@ impl Environment {
             .bvh
             .intersect_aabb(&aabb)
             .map(|i| i as usize)
-            .filter(|&i| {
-                !ignore.contains(&i) && {
-                    let b = &self.bodies[i];
-                    if margin > 0.0 {
-                        // A failed query counts as too close: a clearance is a safety margin.
-                        query::distance(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
-                            .map_or(true, |d| d < margin)
-                    } else {
-                        query::intersection_test(pose, shape.as_ref(), &b.pose, b.shape.as_ref())
-                            .unwrap_or(false)
-                    }
-                }
-            });
+            .filter(|&i| !ignore.contains(&i) && self.within(i, shape, pose, margin));
         hit.min()
+    }
+
+    /// True when `shape` at `pose` comes closer than `margin` to any body not in `ignore`
+    /// (whether [`Environment::first_within`] finds one, stopping at the first it finds).
+    pub fn any_within(
+        &self,
+        shape: &SharedShape,
+        pose: &Pose,
+        margin: f64,
+        ignore: &[usize],
+    ) -> bool {
+        let aabb = shape.compute_aabb(pose).loosened(margin.max(0.0));
+        let hit = self
+            .bvh
+            .intersect_aabb(&aabb)
+            .map(|i| i as usize)
+            .any(|i| !ignore.contains(&i) && self.within(i, shape, pose, margin));
+        hit
+    }
+
+    /// Body `i` within `margin` of `shape` at `pose`: by distance for a positive margin, by
+    /// intersection otherwise.
+    fn within(&self, i: usize, shape: &SharedShape, pose: &Pose, margin: f64) -> bool {
+        if margin > 0.0 {
+            self.body_within(i, shape, pose, margin)
+        } else {
+            self.body_intersects(i, shape, pose)
+        }
     }
 
     /// Smallest distance from `shape` at `pose` to any body not in `ignore` (0 when touching or
@@ -508,5 +570,63 @@ pub fn penetration_depth(a: &SharedShape, pose_a: &Pose, b: &SharedShape, pose_b
         Ok(Some(c)) => (-c.dist).max(0.0),
         Ok(None) => 0.0,
         Err(_) => f64::INFINITY,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Random balls among overlapping boxes: the first-hit queries answer what the queries
+    /// that test every body answer.
+    #[test]
+    fn first_hit_queries_agree_with_the_full_ones() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let bodies = (0..12)
+            .map(|k| Body {
+                name: format!("b{k}"),
+                shape: SharedShape::new(Cuboid::new(Vector3::repeat(0.1))),
+                pose: Pose::translation(
+                    rng.gen_range(-0.5..0.5),
+                    rng.gen_range(-0.5..0.5),
+                    rng.gen_range(-0.2..0.2),
+                ),
+            })
+            .collect();
+        let env = Environment::from_bodies(bodies).unwrap();
+        let ball = SharedShape::new(Ball::new(0.08));
+        let (mut hits, mut near) = (0, 0);
+        for _ in 0..500 {
+            let pose = Pose::translation(
+                rng.gen_range(-0.7..0.7),
+                rng.gen_range(-0.7..0.7),
+                rng.gen_range(-0.3..0.3),
+            );
+            let ignore = [rng.gen_range(0..12)];
+            let all = env.intersecting(&ball, &pose, &ignore);
+            let aabb = ball.compute_aabb(&pose);
+            assert_eq!(
+                env.collides_in(&ball, &pose, &aabb, &ignore),
+                !all.is_empty()
+            );
+            assert_eq!(env.collides(&ball, &pose, &ignore), !all.is_empty());
+            assert_eq!(
+                env.first_intersecting_in(&ball, &pose, &aabb, &ignore),
+                all.first().copied()
+            );
+            assert_eq!(env.intersecting_in(&ball, &pose, &aabb, &ignore), all);
+            for margin in [0.0, 0.03] {
+                let first = env.first_within(&ball, &pose, margin, &ignore);
+                assert_eq!(
+                    env.any_within(&ball, &pose, margin, &ignore),
+                    first.is_some()
+                );
+                near += usize::from(first.is_some());
+            }
+            hits += usize::from(!all.is_empty());
+        }
+        assert!(hits > 50 && near > hits, "{hits} hits, {near} within");
     }
 }

@@ -309,8 +309,191 @@ fn solve_numeric(
     Ok(out)
 }
 
+/// The most chain joints [`dls`] handles on the stack; a longer chain takes the general
+/// (allocating) path.
+const MAX_FIXED_DOFS: usize = 12;
+
 /// Damped-least-squares iterations from `q` (modified in place); returns the final errors.
 fn dls(
+    model: &Model,
+    chain: &Chain,
+    target: &Pose,
+    base: &Pose,
+    q: &mut [f64],
+    opts: &IkOptions,
+) -> (f64, f64) {
+    if chain.dofs.len() <= MAX_FIXED_DOFS {
+        dls_fixed(model, chain, target, base, q, opts)
+    } else {
+        dls_dynamic(model, chain, target, base, q, opts)
+    }
+}
+
+/// The tip pose (times `tool`) and the chain Jacobian, column `k` in `jac[k]` (rows: linear,
+/// then angular), on the stack: [`Model::chain_jacobian_unchecked`]'s arithmetic, operation for
+/// operation, so that the two give the same bits.
+fn chain_jacobian_fixed(
+    model: &Model,
+    chain: &Chain,
+    q: &[f64],
+    base: &Pose,
+    tool: &Pose,
+    jac: &mut [[f64; 6]; MAX_FIXED_DOFS],
+) -> Pose {
+    let n = chain.dofs.len();
+    for c in jac.iter_mut().take(n) {
+        *c = [0.0; 6];
+    }
+    let mut pose = *base;
+    for &ji in &chain.path {
+        let j = &model.joints[ji];
+        if j.kind == JointKind::Fixed {
+            pose *= j.origin;
+            continue;
+        }
+        pose = pose * j.origin * j.motion(j.position(q));
+        let (dof, scale) = match (j.dof, j.mimic) {
+            (Some(d), _) => (d, 1.0),
+            (None, Some(m)) => (m.dof, m.multiplier),
+            _ => continue,
+        };
+        let Some(col) = chain.dofs.iter().position(|&d| d == dof) else {
+            continue;
+        };
+        let z = pose.rotation * j.axis.into_inner() * scale;
+        let (lin, ang) = match j.kind {
+            JointKind::Prismatic => (z, Vector3::zeros()),
+            _ => (-z.cross(&pose.translation.vector), z),
+        };
+        for r in 0..3 {
+            jac[col][r] += lin[r];
+            jac[col][r + 3] += ang[r];
+        }
+    }
+    let tip = pose * tool;
+    let p = tip.translation.vector;
+    for c in jac.iter_mut().take(n) {
+        let w = Vector3::new(c[3], c[4], c[5]);
+        let add = w.cross(&p);
+        c[0] += add.x;
+        c[1] += add.y;
+        c[2] += add.z;
+    }
+    tip
+}
+
+/// J Jᵀ of the `n` columns of `jac`, summed as nalgebra's product of a 6 × n and an n × 6
+/// matrix sums it, so that the result is the same to the bit: beyond 5 columns nalgebra hands
+/// the product to `matrixmultiply`, whose kernel accumulates each entry with one fused
+/// multiply-add per column in column order; up to 5 it accumulates unfused products, the first
+/// product first.
+fn jjt_fixed(jac: &[[f64; 6]; MAX_FIXED_DOFS], n: usize) -> Matrix6<f64> {
+    #[cfg(target_arch = "x86_64")]
+    if n > 5 && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has FMA, checked just above.
+        return unsafe { jjt_with_fma(jac, n) };
+    }
+    jjt_sum(jac, n)
+}
+
+/// [`jjt_sum`] compiled with the FMA instruction: without it `mul_add` is a library call,
+/// which made it a quarter of the IK's time.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn jjt_with_fma(jac: &[[f64; 6]; MAX_FIXED_DOFS], n: usize) -> Matrix6<f64> {
+    jjt_sum(jac, n)
+}
+
+/// The sums of [`jjt_fixed`].
+#[inline(always)]
+fn jjt_sum(jac: &[[f64; 6]; MAX_FIXED_DOFS], n: usize) -> Matrix6<f64> {
+    let mut m = Matrix6::zeros();
+    for r in 0..6 {
+        for c in r..6 {
+            let mut acc = 0.0;
+            if n > 5 {
+                for col in jac.iter().take(n) {
+                    acc = col[r].mul_add(col[c], acc);
+                }
+            } else {
+                for (k, col) in jac.iter().take(n).enumerate() {
+                    acc = if k == 0 {
+                        col[r] * col[c]
+                    } else {
+                        col[r] * col[c] + acc
+                    };
+                }
+            }
+            // The product is symmetric bit for bit: both orders multiply the same pairs.
+            m[(r, c)] = acc;
+            m[(c, r)] = acc;
+        }
+    }
+    m
+}
+
+/// [`dls`] on stack-allocated matrices (no allocation per iteration), for chains of at most
+/// [`MAX_FIXED_DOFS`] joints; the same steps as [`dls_dynamic`], bit for bit.
+fn dls_fixed(
+    model: &Model,
+    chain: &Chain,
+    target: &Pose,
+    base: &Pose,
+    q: &mut [f64],
+    opts: &IkOptions,
+) -> (f64, f64) {
+    let n = chain.dofs.len();
+    let mut jac = [[0.0; 6]; MAX_FIXED_DOFS];
+    let mut last = f64::INFINITY;
+    let mut stall = 0;
+    for _ in 0..opts.max_iterations {
+        let tip = chain_jacobian_fixed(model, chain, q, base, &opts.tool, &mut jac);
+        let ep = target.translation.vector - tip.translation.vector;
+        let er = (target.rotation * tip.rotation.inverse()).scaled_axis();
+        let err = (ep.norm(), er.norm());
+        if err.0 <= opts.position_tolerance && err.1 <= opts.rotation_tolerance {
+            return err;
+        }
+        let total = err.0 + 0.2 * err.1;
+        if total > last * 0.999 {
+            stall += 1;
+            if stall > 15 {
+                break;
+            }
+        } else {
+            stall = 0;
+        }
+        last = last.min(total);
+        let scale = (0.15 / err.0.max(1e-12))
+            .min(0.5 / err.1.max(1e-12))
+            .min(1.0);
+        let e = Vector6::new(ep.x, ep.y, ep.z, er.x, er.y, er.z) * scale;
+        let lambda = opts.damping * (10.0 * total).min(1.0);
+        let jjt = jjt_fixed(&jac, n) + Matrix6::identity() * (lambda * lambda + 1e-12);
+        let Some(chol) = jjt.cholesky() else { break };
+        let y = chol.solve(&e);
+        // dq = Jᵀ y, each entry summed over the rows in order, unfused (nalgebra's gemv).
+        let mut dq = [0.0; MAX_FIXED_DOFS];
+        for (d, col) in dq.iter_mut().zip(&jac).take(n) {
+            let mut acc = col[0] * y[0];
+            for r in 1..6 {
+                acc += col[r] * y[r];
+            }
+            *d = acc;
+        }
+        let maxstep = dq[..n].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let f = if maxstep > 0.4 { 0.4 / maxstep } else { 1.0 };
+        for (k, &d) in chain.dofs.iter().enumerate() {
+            let l = model.joints[model.dofs[d]].limits;
+            q[d] = (q[d] + f * dq[k]).clamp(l.lower, l.upper);
+        }
+    }
+    let tip = base * model.chain_pose_from_base(chain, q) * opts.tool;
+    pose_error(&tip, target)
+}
+
+/// Damped-least-squares iterations on heap matrices, for chains of any length.
+fn dls_dynamic(
     model: &Model,
     chain: &Chain,
     target: &Pose,
@@ -359,4 +542,49 @@ fn dls(
     let _ = err;
     let tip = base * model.chain_pose_from_base(chain, q) * opts.tool;
     pose_error(&tip, target)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Random targets reached from random starts: the stack-allocated steps give the heap
+    /// ones' configurations to the bit, on chains longer than 5 joints (fused sums) and not
+    /// (unfused), so that replacing them changed no plan.
+    #[test]
+    fn fixed_size_dls_gives_the_dynamic_one_s_bits() {
+        let robot = crate::load_robot("hrp2").unwrap();
+        let model = &robot.model;
+        let home = robot.named_pose("home").unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let opts = IkOptions::default();
+        let mut lengths = Vec::new();
+        for name in ["right_arm", "right_arm_chest", "left_arm", "chest", "neck"] {
+            let chain = robot.chain(name).unwrap();
+            lengths.push(chain.dofs.len());
+            let random = |rng: &mut ChaCha8Rng| {
+                let mut q = home.clone();
+                for &d in &chain.dofs {
+                    let l = model.joints[model.dofs[d]].limits;
+                    q[d] = rng.gen_range(l.lower.max(-3.0)..=l.upper.min(3.0));
+                }
+                q
+            };
+            let base = model.link_pose(&home, chain.base).unwrap();
+            for _ in 0..20 {
+                let target = base * model.chain_pose_from_base(chain, &random(&mut rng));
+                let start = random(&mut rng);
+                let (mut a, mut b) = (start.clone(), start);
+                let ea = dls_fixed(model, chain, &target, &base, &mut a, &opts);
+                let eb = dls_dynamic(model, chain, &target, &base, &mut b, &opts);
+                let bits = |q: &[f64]| q.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&a), bits(&b), "chain {name}");
+                assert_eq!(
+                    (ea.0.to_bits(), ea.1.to_bits()),
+                    (eb.0.to_bits(), eb.1.to_bits())
+                );
+            }
+        }
+        assert!(lengths.iter().any(|&n| n > 5) && lengths.iter().any(|&n| n <= 5));
+    }
 }
