@@ -7,6 +7,9 @@
 //! and checks (by panicking otherwise) that:
 //! - the typed decoder and the registry's JSON decoder agree (both fail with the same error,
 //!   or both succeed);
+//! - decoding into a value that held the type's previous input (`decode_into`) gives what a
+//!   fresh decode gives, error included; `encoded_size` is the encoding's length, and
+//!   `encode_into` a used buffer gives the bytes of `encode`;
 //! - a decoded value encodes again, to exactly the input bytes (the wire format has one
 //!   encoding per value), and decoding that gives an equal value (compared as encoded bytes
 //!   too, since a NaN is not equal to itself);
@@ -44,7 +47,7 @@ pub struct Typed {
     pub check: fn(&[u8]) -> lcm::Result<()>,
 }
 
-const fn typed<M: Message + PartialEq + Clone + Debug>() -> Typed {
+const fn typed<M: Message + PartialEq + Clone + Debug + 'static>() -> Typed {
     Typed {
         name: M::TYPE_NAME,
         fingerprint: M::FINGERPRINT,
@@ -112,7 +115,7 @@ pub fn check_all(data: &[u8]) {
 
 /// Decodes `data` as an `M` and checks the decoder's invariants (see the module's doc),
 /// panicking if one does not hold; returns the decode error, if any.
-pub fn check_as<M: Message + PartialEq + Clone + Debug>(data: &[u8]) -> lcm::Result<()> {
+pub fn check_as<M: Message + PartialEq + Clone + Debug + 'static>(data: &[u8]) -> lcm::Result<()> {
     let name = M::TYPE_NAME;
     let info = lcmtypes::REGISTRY
         .by_name(name)
@@ -125,6 +128,26 @@ pub fn check_as<M: Message + PartialEq + Clone + Debug>(data: &[u8]) -> lcm::Res
         data.len(),
         decode_heap_bound(data.len())
     );
+    // Decoding into a value that held the previous input of this type (reusing its strings and
+    // vectors) must give the same result as a fresh decode, error included.
+    let reused = last_value::<M>().map(|mut v| {
+        let r = v.decode_into(data);
+        (v, r)
+    });
+    if let Some((v, r)) = &reused {
+        match (&decoded, r) {
+            (Ok(x), Ok(())) => assert!(
+                x.encode().ok() == v.encode().ok(),
+                "{name}: decode_into a used value differs from decode"
+            ),
+            (Err(e), Err(re)) => assert_eq!(
+                e.to_string(),
+                re.to_string(),
+                "{name}: decode_into fails differently from decode"
+            ),
+            (a, b) => panic!("{name}: decode gives {a:?}, decode_into a used value {b:?}"),
+        }
+    }
     let json = (info.decode_json)(data);
     let (x, json) = match (decoded, json) {
         (Ok(x), Ok(json)) => (x, json),
@@ -143,6 +166,17 @@ pub fn check_as<M: Message + PartialEq + Clone + Debug>(data: &[u8]) -> lcm::Res
     let bytes = x
         .encode()
         .unwrap_or_else(|e| panic!("{name}: decoded value does not encode: {e}\n{x:?}"));
+    assert_eq!(
+        x.encoded_size(),
+        bytes.len(),
+        "{name}: encoded_size is not the encoding's length"
+    );
+    // Into a buffer that held something else: the same bytes, the old ones gone.
+    let mut buf = vec![0xA5; 3];
+    x.encode_into(&mut buf)
+        .unwrap_or_else(|e| panic!("{name}: encode_into fails where encode does not: {e}"));
+    assert!(buf == bytes, "{name}: encode_into differs from encode");
+    remember_value(&x);
     assert!(
         bytes == data,
         "{name}: re-encoding differs from the input\n input: {}\noutput: {}\n{x:?}",
@@ -173,6 +207,28 @@ pub fn check_as<M: Message + PartialEq + Clone + Debug>(data: &[u8]) -> lcm::Res
         );
     }
     Ok(())
+}
+
+thread_local! {
+    /// The last value of each type that decoded, for the decode_into check.
+    static LAST: std::cell::RefCell<Vec<Box<dyn std::any::Any>>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+fn last_value<M: Clone + 'static>() -> Option<M> {
+    LAST.with(|l| {
+        l.borrow()
+            .iter()
+            .find_map(|v| v.downcast_ref::<M>().cloned())
+    })
+}
+
+fn remember_value<M: Clone + 'static>(x: &M) {
+    LAST.with(|l| {
+        let mut l = l.borrow_mut();
+        l.retain(|v| !v.is::<M>());
+        l.push(Box::new(x.clone()));
+    });
 }
 
 fn has_null(v: &serde_json::Value) -> bool {
