@@ -442,52 +442,15 @@ fn dls_fixed(
     q: &mut [f64],
     opts: &IkOptions,
 ) -> (f64, f64) {
-    let n = chain.dofs.len();
-    let mut jac = [[0.0; 6]; MAX_FIXED_DOFS];
-    let mut last = f64::INFINITY;
-    let mut stall = 0;
-    for _ in 0..opts.max_iterations {
-        let tip = chain_jacobian_fixed(model, chain, q, base, &opts.tool, &mut jac);
-        let ep = target.translation.vector - tip.translation.vector;
-        let er = (target.rotation * tip.rotation.inverse()).scaled_axis();
-        let err = (ep.norm(), er.norm());
-        if err.0 <= opts.position_tolerance && err.1 <= opts.rotation_tolerance {
-            return err;
-        }
-        let total = err.0 + 0.2 * err.1;
-        if total > last * 0.999 {
-            stall += 1;
-            if stall > 15 {
-                break;
-            }
-        } else {
-            stall = 0;
-        }
-        last = last.min(total);
-        let scale = (0.15 / err.0.max(1e-12))
-            .min(0.5 / err.1.max(1e-12))
-            .min(1.0);
-        let e = Vector6::new(ep.x, ep.y, ep.z, er.x, er.y, er.z) * scale;
-        let lambda = opts.damping * (10.0 * total).min(1.0);
-        let jjt = jjt_fixed(&jac, n) + Matrix6::identity() * (lambda * lambda + 1e-12);
-        let Some(chol) = jjt.cholesky() else { break };
-        let y = chol.solve(&e);
-        // dq = Jᵀ y, each entry summed over the rows in order, unfused (nalgebra's gemv).
-        let mut dq = [0.0; MAX_FIXED_DOFS];
-        for (d, col) in dq.iter_mut().zip(&jac).take(n) {
-            let mut acc = col[0] * y[0];
-            for r in 1..6 {
-                acc += col[r] * y[r];
-            }
-            *d = acc;
-        }
-        let maxstep = dq[..n].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let f = if maxstep > 0.4 { 0.4 / maxstep } else { 1.0 };
-        for (k, &d) in chain.dofs.iter().enumerate() {
-            let l = model.joints[model.dofs[d]].limits;
-            q[d] = (q[d] + f * dq[k]).clamp(l.lower, l.upper);
-        }
-    }
+    let mut lin = FixedLinearisation {
+        model,
+        chain,
+        base,
+        tool: &opts.tool,
+        jac: [[0.0; 6]; MAX_FIXED_DOFS],
+        dq: [0.0; MAX_FIXED_DOFS],
+    };
+    dls_iterations(model, chain, target, q, opts, &mut lin);
     let tip = base * model.chain_pose_from_base(chain, q) * opts.tool;
     pose_error(&tip, target)
 }
@@ -501,16 +464,113 @@ fn dls_dynamic(
     q: &mut [f64],
     opts: &IkOptions,
 ) -> (f64, f64) {
+    let mut lin = DynamicLinearisation {
+        model,
+        chain,
+        base,
+        tool: &opts.tool,
+        jac: nalgebra::Matrix6xX::zeros(chain.dofs.len()),
+        dq: nalgebra::DVector::zeros(chain.dofs.len()),
+    };
+    dls_iterations(model, chain, target, q, opts, &mut lin);
+    let tip = base * model.chain_pose_from_base(chain, q) * opts.tool;
+    pose_error(&tip, target)
+}
+
+/// How [`dls_iterations`] linearises the chain and takes a step: on the stack or on the heap.
+trait Linearisation {
+    /// The tip pose at `q`; keeps the Jacobian there for [`Linearisation::step`].
+    fn tip(&mut self, q: &[f64]) -> Pose;
+    /// dq = Jᵀ y with (J Jᵀ + damping·I) y = e; `None` when that system is not positive
+    /// definite.
+    fn step(&mut self, e: &Vector6<f64>, damping: f64) -> Option<&[f64]>;
+}
+
+/// The Jacobian and step on the stack ([`chain_jacobian_fixed`], [`jjt_fixed`]).
+struct FixedLinearisation<'a> {
+    model: &'a Model,
+    chain: &'a Chain,
+    base: &'a Pose,
+    tool: &'a Pose,
+    jac: [[f64; 6]; MAX_FIXED_DOFS],
+    dq: [f64; MAX_FIXED_DOFS],
+}
+
+impl Linearisation for FixedLinearisation<'_> {
+    fn tip(&mut self, q: &[f64]) -> Pose {
+        chain_jacobian_fixed(
+            self.model,
+            self.chain,
+            q,
+            self.base,
+            self.tool,
+            &mut self.jac,
+        )
+    }
+
+    fn step(&mut self, e: &Vector6<f64>, damping: f64) -> Option<&[f64]> {
+        let n = self.chain.dofs.len();
+        let jjt = jjt_fixed(&self.jac, n) + Matrix6::identity() * damping;
+        let y = jjt.cholesky()?.solve(e);
+        // dq = Jᵀ y, each entry summed over the rows in order, unfused (nalgebra's gemv).
+        for (d, col) in self.dq.iter_mut().zip(&self.jac).take(n) {
+            let mut acc = col[0] * y[0];
+            for r in 1..6 {
+                acc += col[r] * y[r];
+            }
+            *d = acc;
+        }
+        Some(&self.dq[..n])
+    }
+}
+
+/// The Jacobian and step on nalgebra's heap matrices ([`Model::chain_jacobian_unchecked`]).
+struct DynamicLinearisation<'a> {
+    model: &'a Model,
+    chain: &'a Chain,
+    base: &'a Pose,
+    tool: &'a Pose,
+    jac: nalgebra::Matrix6xX<f64>,
+    dq: nalgebra::DVector<f64>,
+}
+
+impl Linearisation for DynamicLinearisation<'_> {
+    fn tip(&mut self, q: &[f64]) -> Pose {
+        let (tip, jac) = self
+            .model
+            .chain_jacobian_unchecked(self.chain, q, self.base, self.tool);
+        self.jac = jac;
+        tip
+    }
+
+    fn step(&mut self, e: &Vector6<f64>, damping: f64) -> Option<&[f64]> {
+        let jjt: Matrix6<f64> = &self.jac * self.jac.transpose() + Matrix6::identity() * damping;
+        self.dq = self.jac.transpose() * jjt.cholesky()?.solve(e);
+        Some(self.dq.as_slice())
+    }
+}
+
+/// The damped-least-squares loop both [`dls_fixed`] and [`dls_dynamic`] run, with `lin`'s
+/// Jacobian and step. Stops when the tolerances are met, after 15 iterations without progress,
+/// when the step's system is not positive definite, or at the iteration limit; `q` holds the
+/// last configuration.
+fn dls_iterations(
+    model: &Model,
+    chain: &Chain,
+    target: &Pose,
+    q: &mut [f64],
+    opts: &IkOptions,
+    lin: &mut impl Linearisation,
+) {
     let mut last = f64::INFINITY;
     let mut stall = 0;
-    let mut err;
     for _ in 0..opts.max_iterations {
-        let (tip, jac) = model.chain_jacobian_unchecked(chain, q, base, &opts.tool);
+        let tip = lin.tip(q);
         let ep = target.translation.vector - tip.translation.vector;
         let er = (target.rotation * tip.rotation.inverse()).scaled_axis();
-        err = (ep.norm(), er.norm());
+        let err = (ep.norm(), er.norm());
         if err.0 <= opts.position_tolerance && err.1 <= opts.rotation_tolerance {
-            return err;
+            return;
         }
         let total = err.0 + 0.2 * err.1;
         if total > last * 0.999 {
@@ -528,20 +588,16 @@ fn dls_dynamic(
             .min(1.0);
         let e = Vector6::new(ep.x, ep.y, ep.z, er.x, er.y, er.z) * scale;
         let lambda = opts.damping * (10.0 * total).min(1.0);
-        let jjt: Matrix6<f64> =
-            &jac * jac.transpose() + Matrix6::identity() * (lambda * lambda + 1e-12);
-        let Some(chol) = jjt.cholesky() else { break };
-        let dq = jac.transpose() * chol.solve(&e);
-        let maxstep = dq.amax();
+        let Some(dq) = lin.step(&e, lambda * lambda + 1e-12) else {
+            break;
+        };
+        let maxstep = dq.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let f = if maxstep > 0.4 { 0.4 / maxstep } else { 1.0 };
         for (k, &d) in chain.dofs.iter().enumerate() {
             let l = model.joints[model.dofs[d]].limits;
             q[d] = (q[d] + f * dq[k]).clamp(l.lower, l.upper);
         }
     }
-    let _ = err;
-    let tip = base * model.chain_pose_from_base(chain, q) * opts.tool;
-    pose_error(&tip, target)
 }
 
 #[cfg(test)]
