@@ -121,18 +121,7 @@ impl<'a> Emitter<'a> {
 
     fn elem_type(&self, ty: &TypeRef) -> String {
         match ty {
-            TypeRef::Primitive(p) => match p {
-                Primitive::Int8 => "i8",
-                Primitive::Int16 => "i16",
-                Primitive::Int32 => "i32",
-                Primitive::Int64 => "i64",
-                Primitive::Byte => "u8",
-                Primitive::Float => "f32",
-                Primitive::Double => "f64",
-                Primitive::String => "::std::string::String",
-                Primitive::Boolean => "bool",
-            }
-            .to_string(),
+            TypeRef::Primitive(p) => primitive_type(*p).to_string(),
             TypeRef::Named(n) => self.type_path(n),
         }
     }
@@ -152,17 +141,7 @@ impl<'a> Emitter<'a> {
     fn scalar(&self, ty: &TypeRef) -> Option<&'static str> {
         match ty {
             TypeRef::Primitive(Primitive::String) | TypeRef::Named(_) => None,
-            TypeRef::Primitive(p) => Some(match p {
-                Primitive::Int8 => "i8",
-                Primitive::Int16 => "i16",
-                Primitive::Int32 => "i32",
-                Primitive::Int64 => "i64",
-                Primitive::Byte => "u8",
-                Primitive::Float => "f32",
-                Primitive::Double => "f64",
-                Primitive::Boolean => "bool",
-                Primitive::String => unreachable!("matched above"),
-            }),
+            TypeRef::Primitive(p) => Some(primitive_type(*p)),
         }
     }
 
@@ -790,5 +769,20 @@ fn emit_modules(
         let _ = writeln!(out, "{ind}pub mod {child} {{");
         emit_modules(out, bodies, &path, depth + 1);
         let _ = writeln!(out, "{ind}}}\n");
+    }
+}
+
+/// The Rust type of an LCM primitive.
+fn primitive_type(p: Primitive) -> &'static str {
+    match p {
+        Primitive::Int8 => "i8",
+        Primitive::Int16 => "i16",
+        Primitive::Int32 => "i32",
+        Primitive::Int64 => "i64",
+        Primitive::Byte => "u8",
+        Primitive::Float => "f32",
+        Primitive::Double => "f64",
+        Primitive::String => "::std::string::String",
+        Primitive::Boolean => "bool",
     }
 }
